@@ -511,8 +511,10 @@ def _build_bow(r: _CaseValues, length: float) -> Bow:
                             f"{float(force(draw))!r} N; it must be > 0 or the arrow never moves")
     else:
         force = NoForce(brace)
-    return Bow(force, draw, brace, r.positive("bow.lateral_stiffness"),
-               r.efficiency("bow.lateral_efficiency"))
+    return Bow(force, draw, brace, r.get("bow.lateral_stiffness", lambda x: x >= 0, ">= 0 (0: no "
+                                           "lateral string spring, a free nock)"),
+               r.get("bow.lateral_efficiency", lambda x: 0 <= x <= 1,
+                     "in [0, 1] (0: no lateral string spring)"))
 
 
 def _build_grip(r: _CaseValues, length: float, draw: float) -> Grip:

@@ -94,9 +94,10 @@ class ModelSpec:
         (:mod:`bowarrow.resolution`); 0 for an exact method.
     title : str
         How messages name it ("the Exudyn model").
-    supports : Mapping[str, tuple[tuple, str]]
-        Case values it can represent: case key -> (the allowed values, why others are not);
-        keys not named: any value.
+    supports : Mapping[str, tuple]
+        Case values it can represent: attribute path of the case (a key, or a derived value such
+        as ``bow.string_stiffness``) -> (the allowed values, why others are not), or -> (a
+        predicate of the value, what it needs); paths not named: any value.
     """
 
     name: str
@@ -144,7 +145,10 @@ class ModelSpec:
         for key, (allowed, why) in self.supports.items():
             section, _, name = key.partition(".")
             value = getattr(getattr(case, section), name)
-            if value not in allowed:
+            if callable(allowed) and not allowed(value):
+                raise CaseError(f"{key} = {value!r} is not supported by {self.title}: it needs "
+                                f"{why}")
+            if not callable(allowed) and value not in allowed:
                 raise CaseError(f"{key} = {value!r} is not supported by {self.title}: it needs "
                                 f"{' or '.join(repr(a) for a in allowed)} ({why})")
 
@@ -251,7 +255,10 @@ PEKALSKI = _spec(
     supports={key: (allowed, "his linear beam; see the preset pekalski1990")
               for key, allowed in (("release.kind", ("offset",)), ("model.axial_force", (False,)),
                                    ("model.head", ("hinged",)),
-                                   ("grip.contact", ("rigid", "none")))})
+                                   ("grip.contact", ("rigid", "none")))}
+    | {"bow.string_stiffness": (_positive, "a string spring at the nock, k_n = "
+                                "bow.lateral_efficiency x bow.lateral_stiffness > 0 N/m (his "
+                                "beam is hinged on it)")})
 
 #: Model name -> its spec (the command line's order: the reference first).
 MODELS: Mapping[str, ModelSpec] = MappingProxyType({m.name: m for m in (FD, EXUDYN, PEKALSKI)})

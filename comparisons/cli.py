@@ -646,6 +646,48 @@ def add_bow(sub) -> None:
     p.set_defaults(func=cmd_bow)
 
 
+def add_claims(sub) -> None:
+    p = sub.add_parser("claims", help="regenerate the README's generated tables from fresh runs "
+                       "(or --check them)")
+    p.add_argument("names", nargs="*", metavar="NAME",
+                   help="claims to rebuild (default all; see --list)")
+    p.add_argument("--check", action="store_true",
+                   help="rebuild in memory and exit 1 listing every claim whose numbers differ "
+                        "from the README by more than one unit in the last printed digit")
+    p.add_argument("--cheap", action="store_true",
+                   help="only the claims from runs of a few seconds (not the studies)")
+    p.add_argument("--list", action="store_true", help="list the claims and exit")
+    p.add_argument("--readme", default=None, help="the README to read and write (default: the "
+                   "source checkout's)")
+    p.set_defaults(func=cmd_claims)
+
+
+def cmd_claims(args) -> None:
+    """``paradox claims``: rebuild or check the README's generated regions."""
+    from pathlib import Path
+
+    from comparisons.report import claims
+
+    if args.list:
+        for name, claim in claims.CLAIMS.items():
+            print(f"{name:<12} {claim.cost:<6} {claim.shows}")
+        return
+    names = list(args.names) or [n for n, c in claims.CLAIMS.items()
+                                 if c.cost == "cheap" or not args.cheap]
+    readme = Path(args.readme) if args.readme else claims.README
+    if not readme.is_file():
+        raise OptionError(f"--readme {readme}: no such file")
+    if not args.check:
+        print(f"rebuilt {', '.join(claims.update(names, readme, progress))} in {readme}")
+        return
+    found = {n: d for n, d in claims.check(names, readme, progress).items() if d}
+    for name, items in found.items():
+        print(f"{name}: " + "; ".join(items))
+    if found:
+        raise SystemExit(1)
+    print(f"the README holds: {', '.join(names)}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="paradox", description="The archer's paradox: "
                                      "cross-validated arrow-launch models (Kooi 1998).")
@@ -655,7 +697,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("show", help="show a resolved case")
     _case_argument(p)
     p.set_defaults(func=cmd_show)
-    for add in (add_run, add_report, add_converge, add_contact, add_difference, add_bow):
+    for add in (add_run, add_report, add_converge, add_contact, add_difference, add_bow,
+                add_claims):
         add(sub)
     return parser
 
