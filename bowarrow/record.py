@@ -3,7 +3,7 @@
 A solver's output (:class:`bowarrow.result.Result` of an arrow model,
 :class:`bowarrow.bow_result.DrawCurve` and :class:`bowarrow.bow_result.BowRelease` of a bow
 model) says which model made it, by which method, at which resolution and settings, what the
-solver counted, what happened and how long it took. :class:`RunRecord` holds that block once;
+solver counted, what happened, how long it took and what its engine printed. :class:`RunRecord` holds that block once;
 its :attr:`RunRecord.SUMMARY_KEYS` fixes the keys and their order in the output's
 ``summary.json``, which a user's tools read.
 """
@@ -35,6 +35,9 @@ class RunRecord:
         What happened, in words.
     wall_time : float
         Seconds spent in the solver.
+    log : list of str
+        What the solver's engine printed during the run (Exudyn's console output: its
+        warnings), captured line by line instead of printed; empty if it printed nothing.
 
     Every attribute but ``model`` is keyword-only in the constructors.
     """
@@ -43,7 +46,7 @@ class RunRecord:
     SUMMARY_KEYS: ClassVar[dict] = {"model": "model", "method": "method",
                                     "resolution": "resolution", "settings": "settings",
                                     "counters": "counters", "message": "message",
-                                    "wall_time": "wall_time"}
+                                    "wall_time": "wall_time", "log": "log"}
 
     model: str
     _: KW_ONLY
@@ -53,6 +56,7 @@ class RunRecord:
     counters: dict = field(default_factory=dict)
     message: str = ""
     wall_time: float = 0.0
+    log: list = field(default_factory=list)
 
     def record_summary(self) -> dict:
         """The block as ``summary.json`` holds it: :attr:`SUMMARY_KEYS` in order (not yet

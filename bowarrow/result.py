@@ -3,8 +3,9 @@
 A result directory holds
 
 - ``summary.json``: model, method (name, formal orders), resolution, settings, status and message,
-  counters, wall time, package versions, events, the column units, and the fully resolved case
-  (``case.values`` and ``case.provenance``, enough to rebuild it);
+  counters, wall time, package versions, the solver engine's console output (``log``), events,
+  the column units, and the fully resolved case (``case.values`` and ``case.provenance``, enough
+  to rebuild it);
 - ``timeseries.csv``: the columns of :data:`TIMESERIES_COLUMNS`, SI, in that order;
 - ``energy.csv`` (if the solver has energy terms): ``t`` and the columns of :data:`ENERGY_COLUMNS`;
 - ``field.nc``: the deflection y(x, t) on the common material grid, netCDF-3 (CF-style units
@@ -125,7 +126,8 @@ class Result(RunRecord):
     SUMMARY_KEYS: ClassVar[dict] = {"model": "model", "status": "status", "message": "message",
                                     "method": "method", "resolution": "resolution",
                                     "settings": "settings", "counters": "counters",
-                                    "wall_time": "wall_time_s", "versions": "versions"}
+                                    "wall_time": "wall_time_s", "versions": "versions",
+                                    "log": "log"}
 
     case: Case
     series: dict

@@ -189,6 +189,9 @@ def cmd_run(args) -> None:
     print("events [ms]: " + ", ".join(f"{k} = {ev[k] * 1e3:.4f}" for k in ("t_r", "t_f", "t_l", "t_g")
                                        if ev.get(k) is not None))
     print(f"wrote {out}/")
+    if result.log:
+        print(f"note: the solver's engine printed {len(result.log)} line(s), kept in "
+              f"{out / 'summary.json'} (log)", file=sys.stderr)
 
 
 def report_command(args) -> str:

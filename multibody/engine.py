@@ -1,5 +1,6 @@
 r"""Exudyn helpers that the arrow (:mod:`multibody.arrow`) and the bow (:mod:`multibody.bow`) share:
-silent settings, a quiet console, step counting and the segment solver.
+silent settings, Exudyn's console output captured into a run's log, step counting and the
+segment solver.
 
 A run is integrated in segments, each one call of Exudyn's ``SolveDynamic`` (generalized-alpha,
 fixed step, no adaptive step) from the state where the previous segment stopped, with
@@ -11,8 +12,9 @@ step and the cause, never a silent step cut.
 
 from __future__ import annotations
 
+import io
 import math
-from contextlib import contextmanager
+from contextlib import contextmanager, redirect_stdout
 
 import exudyn as exu
 import numpy as np
@@ -46,15 +48,27 @@ def silent_settings() -> exu.SimulationSettings:
 
 
 @contextmanager
-def quiet_exudyn():
-    """Exudyn's console output off (its "SOLVER FAILED" banners on stdout): a failure is
-    reported by our SolverError, which carries Exudyn's message; the setting is restored."""
+def exudyn_console(log: list):
+    """Exudyn's console output appended to ``log`` (one string per non-blank line) instead of
+    printed.
+
+    Exudyn prints (``exudyn.Print``: its warnings, such as SolveDynamic's "detected large amount
+    (n) of memory allocations" after a long segment whose Python user functions allocate, and its
+    "SOLVER FAILED" banners) through Python's ``sys.stdout`` while
+    ``exudyn.config.printToConsole`` is true. In the block that setting is true and
+    ``sys.stdout`` is a buffer, whose lines go to ``log`` when the block ends, also on an error
+    (a failure itself is reported by our SolverError, which carries Exudyn's message). The
+    setting and ``sys.stdout`` are restored.
+    """
     before = exu.config.printToConsole
-    exu.config.printToConsole = False
+    exu.config.printToConsole = True
+    buffer = io.StringIO()
     try:
-        yield
+        with redirect_stdout(buffer):
+            yield
     finally:
         exu.config.printToConsole = before
+        log.extend(line for line in buffer.getvalue().splitlines() if line.strip())
 
 
 def step_count(span: float, step: float) -> int:
@@ -88,6 +102,8 @@ class SegmentSolver:
     ----------
     times : list of float
         The recorded times [s]; the subclass's :meth:`record` appends to it.
+    log : list of str
+        Exudyn's console output during the segments, line by line (:func:`exudyn_console`).
     counters : dict
         ``segments`` (SolveDynamic calls), the ``counted`` iteration counts and
         ``event_refinements`` (the subclass's event search tries), summed over the segments.
@@ -99,6 +115,7 @@ class SegmentSolver:
         self.settings = settings
         self.what = what
         self.times = []
+        self.log = []
         self.counters = {"segments": 0, **{name: 0 for name in counted}, "event_refinements": 0}
         self._counted = {name: ITERATION_COUNTS[name] for name in counted}
         self.abort = None       #: a message that stops the run (set by record)
@@ -143,7 +160,7 @@ class SegmentSolver:
         self.stopped = False
         self._watching = watch
         try:
-            with quiet_exudyn():
+            with exudyn_console(self.log):
                 ok = exu.SolveDynamic(self.mbs, self.settings,
                                       solverType=exu.DynamicSolverType.GeneralizedAlpha)
         except Exception as err:  # Exudyn's own errors (exudyn.SolverError, RuntimeError)

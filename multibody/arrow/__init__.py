@@ -99,7 +99,8 @@ def solve(case: Case, **options) -> Result:
                 "elements": "ObjectANCFCable2D (cubic Hermite)"},
         resolution={"n_elements": opts["n_elements"], "step": opts["step"]},
         settings=settings, counters=counters, energy=energy, status=0,
-        message=f"reached t = {times[-1]:.6g} s in {counters['steps']} steps", wall_time=wall)
+        message=f"reached t = {times[-1]:.6g} s in {counters['steps']} steps", wall_time=wall,
+        log=list(runner.log))
     return result
 
 

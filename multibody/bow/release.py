@@ -203,7 +203,7 @@ def release(design: BowDesign, draw_curve: DrawCurve | None = None, **options) -
         counters=dict(runner.counters, steps=len(columns["t"]) - 1),
         message=f"arrow left at t = {t_sep * 1e3:.5g} ms, D = {u[-1]:.5g} m, "
                 f"{exit_speed:.5g} m/s, efficiency {columns['arrow_kinetic'][-1] / stored:.4f}",
-        wall_time=wall)
+        wall_time=wall, log=list(runner.log))
     return result
 
 

@@ -3,7 +3,8 @@ r"""Statics of the Exudyn bow: stringing, bracing and the static draw.
 Method (each step one Exudyn ``SolveStatic``, Newton from the previous equilibrium, no adaptive
 load step: a failed Newton raises :class:`bowarrow.errors.SolverError` naming the step):
 
-Exudyn's own console output is off during the solves (:func:`multibody.engine.quiet_exudyn`).
+Exudyn's own console output during the solves goes into the draw curve's ``log``
+(:func:`multibody.engine.exudyn_console`), not to the console.
 
 1. Stringing (:func:`string_bow`): the nock held at full draw u = l_n, the string strung
    straight and stress free from the unstrung tip; its rest length is shortened in
@@ -42,7 +43,7 @@ from bowarrow.bow_result import DrawCurve
 from bowarrow.errors import OptionError, SolverError
 
 from multibody.bow.model import BowModel, build_bow
-from multibody.engine import quiet_exudyn, silent_settings
+from multibody.engine import exudyn_console, silent_settings
 
 #: Default resolution and solver options of :func:`draw`.
 DEFAULTS = {"n_limb": 16, "n_string": 32, "n_points": 40, "string_steps": 20,
@@ -141,6 +142,7 @@ class Statics:
         self.settings = ss
         self.solves = 0
         self.newton_iterations = 0
+        self.log = []   # Exudyn's console output of the solves (multibody.engine.exudyn_console)
 
     def solve(self, what: str) -> np.ndarray:
         """One static equilibrium from the current state; the ODE2 coordinates."""
@@ -148,7 +150,7 @@ class Statics:
         sd = mbs.systemData
         sd.SetSystemState(sd.GetSystemState(), configuration=exu.ConfigurationType.Initial)
         try:
-            with quiet_exudyn():
+            with exudyn_console(self.log):
                 ok = exu.SolveStatic(mbs, self.settings)
         except Exception as err:   # Exudyn's own errors
             raise SolverError(f"static solve failed at {what}: {err}") from err
@@ -315,7 +317,7 @@ def draw(design: BowDesign, **options) -> DrawCurve:
         settings=settings,
         counters={"static_solves": statics.solves, "newton_iterations": statics.newton_iterations},
         message=f"braced at {d_brace:.6g} m, F(l_n) = {forces[-1]:.6g} N, stored "
-                f"{energy[-1]:.6g} J", wall_time=wall)
+                f"{energy[-1]:.6g} J", wall_time=wall, log=list(statics.log))
 
 
 def _draw_points(statics: Statics, ds: np.ndarray, q: np.ndarray, n_points: int,
