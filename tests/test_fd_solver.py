@@ -181,11 +181,21 @@ def test_switch_times_converge_with_the_step():
 
 
 # -- boundary conditions -----------------------------------------------------------------------
-def test_prescribed_nock_path(standard):
-    t_r = standard.events["t_r"]
-    during = standard.t <= t_r
-    y_path = ForwardMotion(standard.case).nock_path(standard.t[during])[0]
-    assert np.array_equal(standard.series["y_nock"][during], y_path)
+@pytest.mark.parametrize("path", ["linear", "smooth"])
+def test_prescribed_nock_path(path):
+    # The spec's finger release, written out here (not through ForwardMotion.nock_path or
+    # Release.path, which the solver uses): y(0, t) = -y_r p(s/s_r) with p = xi on the straight
+    # path and 10 xi^3 - 15 xi^4 + 6 xi^5 on the smooth one, from the run's own s column, to
+    # rounding; the fingers let go at s = s_r with the nock at -y_r.
+    case = load_case("kooi1998-linear", {"release.finger_path": path})
+    result = fd_model.arrow.solve(case, 64, 2e-5)
+    y_r, s_r = case.release.finger_offset, case.release.finger_travel
+    during = result.t <= result.events["t_r"]
+    xi = result.series["s"][during] / s_r
+    p = xi if path == "linear" else 10 * xi**3 - 15 * xi**4 + 6 * xi**5
+    assert np.abs(result.series["y_nock"][during] + y_r * p).max() < 1e-14 * y_r
+    assert xi[-1] == pytest.approx(1.0, abs=1e-12)
+    assert result.series["y_nock"][during][-1] == pytest.approx(-y_r, abs=1e-14 * y_r)
 
 
 def _held_run(path, n=fd_model.arrow.DEFAULT_INTERVALS, dt=fd_model.arrow.DEFAULT_DT):
@@ -265,9 +275,27 @@ def test_point_and_points_agree_bitwise():
     assert set(k0s) == set(range(grid.n - 2))   # every first node, both end cells included
 
 
-def test_hinged_head_stays_on_the_axis():
-    result = fd_model.arrow.solve(load_case("kooi1998-linear", {"model.head": "hinged"}), 64, 2e-5)
-    assert np.all(result.series["y_head"] == 0.0)
+def test_hinged_head_against_the_exudyn_model():
+    # The hinge (y(l) = 0, no moment) against another code's: the Exudyn cable with its head
+    # node's Y constrained (no button: with it Exudyn's Newton fails near t_g on this case).
+    # The nock paths agree to 2 % of their peak (measured 0.9 %: the models' known difference
+    # and FD's N = 64), where the head's condition itself moves the nock by 83 % (the mass
+    # head): a wrong hinge cannot pass.
+    from multibody.arrow import solve as exudyn_solve
+
+    overrides = {"grip.contact": "none"}
+    case = load_case("kooi1998-linear", overrides | {"model.head": "hinged"})
+    hinged, exudyn = fd_model.arrow.solve(case, 64, 2e-5), exudyn_solve(case)
+    mass_head = fd_model.arrow.solve(load_case("kooi1998-linear", overrides), 64, 2e-5)
+    assert np.all(hinged.series["y_head"] == 0.0)
+    peak = np.abs(hinged.series["y_nock"]).max()
+    t = np.linspace(0, min(hinged.t[-1], exudyn.t[-1]), 4000)
+
+    def gap(other):
+        return np.abs(np.interp(t, hinged.t, hinged.series["y_nock"])
+                      - np.interp(t, other.t, other.series["y_nock"])).max()
+
+    assert gap(exudyn) < 0.02 * peak and gap(mass_head) > 0.5 * peak, (gap(exudyn), peak)
 
 
 def test_rigid_button_holds_the_contact_point():
