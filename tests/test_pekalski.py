@@ -11,9 +11,11 @@ import math
 
 import numpy as np
 import pytest
+from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 from scipy.special import roots_legendre
 
+import fd_model.arrow
 from bowarrow.case_file import load_case
 from fd_model.pekalski.modes import BeamModes, eigenvalues
 
@@ -290,6 +292,37 @@ def test_eq_11_continues_eq_9_with_constant_head_speed(motion):
 
 # -- solve() and the result directory --------------------------------------------------------
 
+def check_eqs_9_and_11(result):
+    """The columns and the field of a result of CASE against what eqs 9 and 11 say, each
+    through another path than the sums that make them.
+
+    - Eq 9 keeps the arrow on the grip point up to t_f: the stored field, a cubic spline in x
+      (65 points), is 0 at x_contact to its interpolation error (measured 6.5e-9 m of a 63 mm
+      peak; bound 1e-6 of the peak).
+    - Neither rotation moves the nock (y(0) = y1(0)): the nock path is the FD solver's of the
+      same linear problem without the rotation (``grip.contact = 'none'``), to FD's error at
+      N = 128 (3.1e-5 m of a 19 mm peak; bound 3e-3 of the peak, as the FD test's).
+    - Eq 11 moves the head (y1(l) = 0) on a straight line after t_f (rounding: 3e-17 m) at the
+      head's largest speed before t_f (from the head column's differences: the 10 us output
+      step's error, bound 1 %).
+    """
+    t, ev, y_head = result.t, result.events, result.series["y_head"]
+    before = t <= ev["t_f"]
+    peak = np.abs(result.field_y).max()
+    on_grip = [CubicSpline(result.field_x, result.field_y[i])(result.series["x_contact"][i])
+               for i in np.flatnonzero(before)]
+    assert np.abs(on_grip).max() < 1e-6 * peak
+    fd = fd_model.arrow.solve(load_case("pekalski1990", {"grip.contact": "none"}), 128, 1e-5)
+    common = np.linspace(0, min(t[-1], fd.t[-1]), 3000)
+    nock = np.interp(common, t, result.series["y_nock"])
+    assert np.abs(nock - np.interp(common, fd.t, fd.series["y_nock"])).max() < 3e-3 * np.abs(
+        nock).max()
+    slope, offset = np.polyfit(t[~before], y_head[~before], 1)
+    assert np.abs(slope * t[~before] + offset - y_head[~before]).max() < 1e-12 * peak
+    speed = np.abs(np.diff(y_head[before]) / np.diff(t[before])).max()
+    assert abs(slope) == pytest.approx(speed, rel=1e-2)
+
+
 def test_solve_returns_a_complete_result(tmp_path):
     result = solve(CASE, n_modes=100)
     assert result.model == "pekalski"
@@ -302,11 +335,9 @@ def test_solve_returns_a_complete_result(tmp_path):
     assert np.all(np.isnan(result.series["R"]))
     np.testing.assert_allclose(result.series["x_contact"],
                                CASE.bow.draw_length - result.series["s"])
-    # nock and head columns are the field's ends; the nock starts at y1(0, 0) = -b
-    # (the same sums, evaluated in another order: rounding only)
-    np.testing.assert_allclose(result.series["y_nock"], result.field_y[:, 0], rtol=0, atol=1e-15)
-    np.testing.assert_allclose(result.series["y_head"], result.field_y[:, -1], rtol=0, atol=1e-15)
+    # the nock starts at y1(0, 0) = -b
     assert result.series["y_nock"][0] == pytest.approx(-B, abs=2e-8)
+    check_eqs_9_and_11(result)
     out = result.write(tmp_path / "pek")
     for name in ("summary.json", "timeseries.csv", "field.nc", "overview.png", "pekalski.png"):
         assert (out / name).is_file(), name
