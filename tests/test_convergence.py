@@ -90,10 +90,30 @@ def test_failed_level_is_reported_and_the_study_goes_on(fake_study):
 
 
 def test_files_written(fake_study):
+    # The written numbers against the made-up solver's law, not against the study object they
+    # are written from: every solved level's t_f and t_g in levels.csv, and the grid triplet's
+    # GCI of t_f in convergence.csv recomputed by Celik et al.'s formulas (p = 2 exactly here).
     _, out, _ = fake_study
     for name in ("levels.csv", "convergence.csv", "convergence.md", "convergence.json",
                  "errors.png", "quantities_fd.png"):
         assert (out / name).stat().st_size > 0, name
+    with open(out / "levels.csv") as handle:
+        solved = [r for r in csv.DictReader(handle) if r["status"] == "ok"]
+    assert len(solved) == 8
+    for row in solved:
+        err = 0.3 / int(row["space"]) ** 2 + 50 * float(row["step"])
+        assert math.isclose(float(row["t_f"]), 0.017 * (1 + err), rel_tol=1e-12), row
+        assert math.isclose(float(row["t_g"]), 0.0179 * (1 + err), rel_tol=1e-12), row
+    with open(out / "convergence.csv") as handle:
+        t_f = next(r for r in csv.DictReader(handle)
+                   if (r["sequence"], r["quantity"]) == ("grid", "t_f"))
+    law = [0.017 * (1 + 0.3 / n**2 + 50 * 5e-6) for n in (64, 32, 8)]
+    assert [float(t_f[f"phi{i}"]) for i in (1, 2, 3)] == pytest.approx(law, rel=1e-12)
+    e_a21 = abs((law[0] - law[1]) / law[0])
+    assert float(t_f["e_a21"]) == pytest.approx(e_a21, rel=1e-9)
+    assert float(t_f["gci21"]) == pytest.approx(1.25 * e_a21 / (2**2 - 1), rel=1e-9)
+    assert float(t_f["phi_ext"]) == pytest.approx(0.017 * (1 + 50 * 5e-6), rel=1e-12)
+    assert float(t_f["p_observed"]) == pytest.approx(2, abs=1e-6)
     # the resolved case is recorded, so a later study can check it compares the same case
     recorded = json.loads((out / "convergence.json").read_text())["case_values"]
     assert recorded == jsonable(dict(load_case("kooi1998-linear").values))
