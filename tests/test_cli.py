@@ -86,6 +86,15 @@ def test_solver_options_reach_every_model(tmp_path, capsys):
     assert main(["run", "kooi1998-linear", "--model", "fd", "--out", str(tmp_path / "f"),
                  "--opt", "n_intervals=32"]) == 0
     capsys.readouterr()
+    # and they act: the number of steps to t_g is t_g / step plus the few that the events (and
+    # in FD the located contact switches) shorten, and FD's grid spacing is l / 32
+    import json
+
+    exudyn, fd = (json.loads((tmp_path / d / "summary.json").read_text()) for d in "ef")
+    assert 0 <= exudyn["counters"]["steps"] - exudyn["events"]["t_g"] / 4e-5 < 10
+    assert fd["resolution"]["h"] == pytest.approx(fd["case"]["values"]["arrow.length"] / 32)
+    extra = fd["counters"]["steps"] - fd["events"]["t_g"] / 1e-5
+    assert 0 <= extra < fd["counters"]["located_switches"] + 4
     assert main(["run", "kooi1998-linear", "--model", "exudyn", "--out", str(tmp_path / "x"),
                  "--opt", "n_element=4"]) == 2
     assert "n_elements" in capsys.readouterr().err
