@@ -304,10 +304,38 @@ def check_output_directory(out: str | Path, marker: str) -> Path:
     if out.name in ("", ".", ".."):
         raise FileExistsError(f"output directory {str(out)!r}: name a directory to write, not "
                               "the current directory, its parent or the root")
-    if out.exists():
+    longest = _name_max(out.parent) - TEMPORARY_NAME
+    if len(os.fsencode(out.name)) > longest:
+        raise FileExistsError(f"output directory {out.name[:40]}...: its name has "
+                              f"{len(os.fsencode(out.name))} bytes; at most {longest} (the file "
+                              "system's limit less the suffix of the temporary it is written in)")
+    try:
+        exists = out.exists()
+    except OSError as err:
+        raise FileExistsError(f"cannot write {out}: {err.strerror or err}") from None
+    if not exists and out.is_symlink():
+        raise FileExistsError(f"{out} is a symbolic link to {os.readlink(out)}, which does not "
+                              "exist; not replacing it")
+    if exists:
         _check_existing(out, marker)
     _probe(out.parent)
     return out
+
+
+#: Bytes that the temporaries of :func:`write_directory` add to the output's name
+#: (``.NAME.new-PID-XXXXXXXX``, a PID of up to 7 digits), with a margin.
+TEMPORARY_NAME = 32
+
+
+def _name_max(parent: Path) -> int:
+    """The longest file name [bytes] of the file system that holds ``parent`` (or would: its
+    nearest existing ancestor); 255 where it cannot be asked."""
+    for directory in (parent, *parent.parents):
+        try:
+            return os.pathconf(directory if str(directory) else ".", "PC_NAME_MAX")
+        except (OSError, ValueError):
+            continue
+    return 255
 
 
 def _check_existing(out: Path, marker: str) -> None:
