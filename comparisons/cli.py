@@ -84,11 +84,15 @@ def model_names(text: str, allowed) -> list[str]:
     Raises
     ------
     OptionError
-        An empty list or a name not in ``allowed``."""
+        An empty list, a name not in ``allowed`` or a name given twice."""
     names = [m.strip() for m in text.split(",") if m.strip()]
     unknown = [m for m in names if m not in allowed]
     if unknown or not names:
         raise OptionError(f"--models {text!r}: name one or more of {', '.join(allowed)}")
+    twice = sorted({m for m in names if names.count(m) > 1})
+    if twice:
+        raise OptionError(f"--models {text!r}: {', '.join(twice)} named twice; name each model "
+                          "once")
     return names
 
 

@@ -108,10 +108,10 @@ def plan(model: str, quick: bool = True, ratio: float = 2.0, levels: int | None 
     Raises
     ------
     OptionError
-        A ratio below :data:`MIN_RATIO`, or ``levels`` not an integer >= 3.
+        A ratio below :data:`MIN_RATIO` or not finite, or ``levels`` not an integer >= 3.
     """
-    if not ratio >= MIN_RATIO:
-        raise OptionError(f"refinement ratio {ratio!r}: must be >= {MIN_RATIO}")
+    if not (ratio >= MIN_RATIO and math.isfinite(ratio)):
+        raise OptionError(f"refinement ratio {ratio!r}: must be a finite number >= {MIN_RATIO}")
     default = PLANS[model]
     space0, step0, n = coarse or default["quick" if quick else "full"]
     if levels is not None:
