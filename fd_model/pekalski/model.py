@@ -83,6 +83,7 @@ from bowarrow import models
 from bowarrow.case import Case
 from bowarrow.errors import CaseError, OptionError, SolverError
 from bowarrow.forward import ForwardMotion
+from bowarrow.resources import check_memory
 from bowarrow.result import Result, material_grid
 
 from fd_model.pekalski.modes import BeamModes
@@ -93,6 +94,9 @@ from fd_model.pekalski.modes import BeamModes
 N_MODES = models.PEKALSKI.options["n_modes"].default
 OUTPUT_STEP = models.PEKALSKI.options["output_step"].default
 N_SEARCH = models.PEKALSKI.options["n_search"].default
+#: Arrays of (times x modes) floats that a modal evaluation holds at once (the phases, their
+#: cosines and sines, the coordinates and their rates), for the memory check of :func:`solve`.
+MODAL_ARRAYS = 6
 
 
 class ModalSolution:
@@ -118,8 +122,7 @@ class ModalSolution:
     """
 
     def __init__(self, case: Case, n_modes: int = N_MODES, string_leaves: bool = True):
-        if not isinstance(n_modes, int) or isinstance(n_modes, bool) or n_modes < 1:
-            raise OptionError(f"n_modes = {n_modes!r}: must be an integer >= 1")
+        check_modes(n_modes)
         arrow = case.arrow
         beam = (arrow.length, arrow.bending_stiffness, arrow.mass_per_length)
         self.spring_modes = BeamModes(*beam, case.bow.string_stiffness, n_modes)
@@ -176,6 +179,12 @@ class ModalSolution:
     def at(self, x, t, order: int = 0, rate: bool = False) -> np.ndarray:
         """y1 (or ∂y1/∂t with ``rate``), ``order``-th x-derivative, at the pairs (x[i], t[i])."""
         return self._evaluate(x, t, order, rate=rate, pointwise=True)
+
+
+def check_modes(n_modes) -> None:
+    """Raise OptionError unless ``n_modes`` is an integer >= 1."""
+    if not isinstance(n_modes, int) or isinstance(n_modes, bool) or n_modes < 1:
+        raise OptionError(f"n_modes = {n_modes!r}: must be an integer >= 1")
 
 
 def y1(case: Case, x, t, n_modes: int = N_MODES, string_leaves: bool = True) -> np.ndarray:
@@ -313,6 +322,11 @@ def solve(case: Case, n_modes: int = N_MODES, output_step: float = OUTPUT_STEP,
         raise OptionError(f"output_step = {output_step!r}: must be > 0 s")
     if not isinstance(n_search, int) or n_search < 3:
         raise OptionError(f"n_search = {n_search!r}: must be an integer >= 3")
+    check_modes(n_modes)
+    times = max(ForwardMotion(case).end_time / output_step, n_search)
+    check_memory(8.0 * n_modes * (MODAL_ARRAYS * times + n_modes),
+                 f"n_modes = {n_modes} with output_step = {output_step:g} s and "
+                 f"n_search = {n_search}")
     modal = ModalSolution(case, n_modes, string_leaves)
     motion = PekalskiMotion(case, modal, n_search)
     forward = motion.forward

@@ -33,7 +33,8 @@ Exudyn's adaptive step control is off: a Newton failure stops the segment and ra
 deflection |Y| above ``max_growth`` (30, :data:`bowarrow.validity.MAX_GROWTH`) times the
 excitation amplitude (:func:`bowarrow.validity.excitation_amplitude`: |y_r| or |b|), the FD
 solver's criterion with the same message (:class:`multibody.arrow.events.SegmentRunner`), so both
-solvers refuse the same cases.
+solvers refuse the same cases. A run whose recorded states (:func:`record_bytes` per step) would
+not fit in memory is refused before its first step (:func:`bowarrow.resources.check_memory`).
 """
 
 from __future__ import annotations
@@ -47,6 +48,8 @@ import numpy as np
 from bowarrow import models
 from bowarrow.case import Case
 from bowarrow.errors import SolverError
+from bowarrow.resources import check_memory
+from bowarrow.result import FIELD_POINTS
 
 from multibody.arrow.build import Model, build
 from multibody.arrow.events import SegmentRunner
@@ -112,6 +115,16 @@ def finger_force(model) -> float:
     return -float(model.mbs.GetObjectOutput(model.finger, exu.OutputVariableType.Force))
 
 
+#: Bytes of a numpy array's header (``sys.getsizeof`` of an empty one).
+ARRAY_HEADER = 112
+
+
+def record_bytes(coordinates: int) -> int:
+    """Bytes the run keeps per recorded step: the state q and its rate (two arrays of
+    ``coordinates`` floats) and the step's row of the output field (FIELD_POINTS floats)."""
+    return 2 * (8 * coordinates + ARRAY_HEADER) + 8 * FIELD_POINTS
+
+
 def run(case: Case, opts: dict) -> tuple[Model, SegmentRunner, dict, dict]:
     """Build and integrate; returns the model, the runner (its record), the events, counters."""
     model = build(case, n_elements=opts["n_elements"], axial_damping=opts["axial_damping"],
@@ -123,6 +136,9 @@ def run(case: Case, opts: dict) -> tuple[Model, SegmentRunner, dict, dict]:
     if not math.isfinite(t_max):
         raise SolverError("t = 0 s: the run has no end (the nock never reaches the grip and "
                           "model.end_time is not given)")
+    check_memory(record_bytes(len(model.ode2_indices())) * (t_max / opts["step"] + 1),
+                 f"n_elements = {opts['n_elements']} with step = {opts['step']:g} s to "
+                 f"t = {t_max:.4g} s")
     runner = SegmentRunner(model, simulation_settings(opts, t_max), opts["step"],
                            opts["event_tol"], opts["max_growth"],
                            floor=RoundingFloor.of(model), atol_factor=opts["newton_atol"])

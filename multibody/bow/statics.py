@@ -41,6 +41,7 @@ from scipy.interpolate import CubicSpline
 from bowarrow.bow_design import BowDesign
 from bowarrow.bow_result import DrawCurve
 from bowarrow.errors import OptionError, SolverError
+from bowarrow.resources import check_memory
 
 from multibody.bow.model import BowModel, build_bow
 from multibody.engine import exudyn_console, silent_settings
@@ -99,7 +100,8 @@ def check_penetration(model: BowModel, q, what: str) -> None:
 
 
 def check_options(options: dict, defaults: dict) -> dict:
-    """Options merged with defaults; OptionError for an unknown one or a bad value."""
+    """Options merged with defaults; OptionError for an unknown one, a bad value, or limb and
+    string resolutions whose dense Jacobian would not fit in memory."""
     unknown = sorted(set(options) - set(defaults))
     if unknown:
         raise OptionError(f"unknown option {unknown[0]!r} of the Exudyn bow; options are "
@@ -123,7 +125,14 @@ def check_options(options: dict, defaults: dict) -> dict:
             raise TypeError(f"option {name}: no check for a default of type {want.__name__}")
         if not ok:
             raise OptionError(f"option {name} = {value!r}: must be {allowed}")
-    return dict(defaults, **options)
+    merged = dict(defaults, **options)
+    if "n_limb" in merged and "n_string" in merged:
+        # Exudyn's dense Jacobian over the limb's 4 (n_limb + 1) and the string's 2 n_string
+        # coordinates
+        coordinates = 4 * (merged["n_limb"] + 1) + 2 * merged["n_string"]
+        check_memory(8.0 * coordinates ** 2, f"n_limb = {merged['n_limb']} with n_string = "
+                                             f"{merged['n_string']}")
+    return merged
 
 
 class Statics:
