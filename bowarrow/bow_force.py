@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import bisect
 import csv
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -115,15 +116,31 @@ def _is_number(text: str) -> bool:
     return True
 
 
+#: The units of a force table's columns; a header that names another ("force [lbf]") is refused.
+TABLE_UNITS = ("m", "N")
+
+
+def _check_header_units(path: Path, number: int, row: list) -> None:
+    """ValueError if a header cell names a unit, in brackets or parentheses, other than its
+    column's (:data:`TABLE_UNITS`): the numbers would be read in the wrong unit."""
+    for cell, unit in zip(row, TABLE_UNITS):
+        named = re.findall(r"[\[(]\s*([^\])]*?)\s*[\])]", cell)
+        if named and named[0] != unit:
+            raise ValueError(f"{path}: line {number}: column {cell.strip()!r} is in "
+                             f"{named[0]!r}; a force table is in m and N (convert it)")
+
+
 def read_force_table(path: Path) -> tuple[tuple, tuple]:
     """Read a two-column CSV (draw length [m], force [N]); empty lines and ``#`` comment lines
     are skipped, and the first other row is a header if none of its cells is a number (a row
-    with a number in it is data: ``1O,150``, a typo, is refused, not taken for a header).
+    with a number in it is data: ``1O,150``, a typo, is refused, not taken for a header); a
+    header that names units must name m and N (``force [lbf]`` is refused).
 
     Raises
     ------
     ValueError
-        If the file cannot be read or a row (after the header) is not two numbers.
+        If the file cannot be read, a row (after the header) is not two numbers, or the header
+        names another unit than m and N.
     """
     rows = []
     first = True
@@ -138,6 +155,7 @@ def read_force_table(path: Path) -> tuple[tuple, tuple]:
             except ValueError:
                 if first and not any(_is_number(cell) for cell in row):
                     first = False
+                    _check_header_units(path, number, row)
                     continue  # header
                 raise ValueError(f"{path}: line {number} is not 'draw length [m], force [N]': {row}")
             first = False

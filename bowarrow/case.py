@@ -577,7 +577,8 @@ def _why_unused(key: str, v: Mapping[str, object]) -> str:
 
 
 def _check_table(table, brace: float, draw: float) -> tuple[tuple, tuple]:
-    """Check an inline force table: increasing draw lengths covering [l_0, l_n], forces >= 0."""
+    """Check an inline force table: increasing draw lengths >= 0 covering [l_0, l_n], forces
+    >= 0."""
     key = "bow.force_table"
     if not isinstance(table, Mapping) or set(table) != {"draw_length", "force"}:
         raise CaseError(f"{key}: expected a CSV path or {{draw_length = [...], force = [...]}}")
@@ -594,6 +595,8 @@ def _check_table(table, brace: float, draw: float) -> tuple[tuple, tuple]:
     if len(d) != len(f) or len(d) < 2:
         raise CaseError(f"{key}: draw_length and force need the same length, at least 2 "
                         f"(got {len(d)} and {len(f)})")
+    if d[0] < 0:
+        raise CaseError(f"{key}: draw length {d[0]!r} m is negative; draw lengths must be >= 0")
     for i in range(1, len(d)):
         if not d[i] > d[i - 1]:
             raise CaseError(f"{key}: draw length {d[i]!r} m after {d[i - 1]!r} m; the force must be a "
