@@ -69,10 +69,14 @@ WORK = [("fd_model.arrow.solver", "_Run.march"),              # FD's time loop
         ("comparisons.studies.model_difference", "run_record")]  # the model-difference runs
 
 
+class Symlink(str):
+    """A file entry that is a symbolic link to this target (relative to its directory)."""
+
+
 def bad(id, argv, names, files=None, *, parser=False, console=False, xfail=None):
     """One catalogue entry: ``argv`` of ``paradox`` (run in a fresh directory holding
-    ``files``: relative path -> text, bytes, or None for a directory), the substring ``names``
-    the message must contain; ``parser``: refused by argparse; ``console``: also through the
+    ``files``: relative path -> text, bytes, a :class:`Symlink`, or None for a directory), the
+    substring ``names`` the message must contain; ``parser``: refused by argparse; ``console``: also through the
     console script; ``xfail``: a known finding, an input refused only after work began."""
     marks = [pytest.mark.xfail(strict=True, raises=SolveStarted, reason=xfail)] if xfail else []
     return pytest.param(argv, names, files or {}, parser, console, marks=marks, id=id)
@@ -161,6 +165,24 @@ CLI = [
     bad("difference-convergence-without-fine",
         ["difference", "--out", OUT, "--convergence", "c", "--no-fine"], "--convergence",
         {"c": None}),
+    bad("converge-ratio-infinite", ["converge", LINEAR, "--out", OUT, "--ratio", "inf"],
+        "ratio inf"),
+    bad("converge-ratio-nan", ["converge", LINEAR, "--out", OUT, "--ratio", "nan"], "ratio nan"),
+    bad("converge-negative-workers", ["converge", LINEAR, "--out", OUT, "--workers", "-1"],
+        "--workers -1"),
+    bad("report-model-twice", ["report", "--out", OUT, "--models", "fd,fd"],
+        "fd named twice"),
+    bad("contact-model-twice", ["contact", LINEAR, "--out", OUT, "--models", "exudyn,fd,exudyn"],
+        "exudyn named twice"),
+    bad("difference-scales-repeated", ["difference", "--out", OUT, "--scales", "1,0.1,0.1"],
+        "scales"),
+    bad("difference-scale-zero", ["difference", "--out", OUT, "--scales", "1,0.1,0"], "scales"),
+    bad("difference-stiffening-equal", ["difference", "--out", OUT, "--stiffening", "4,4"],
+        "stiffening"),
+    bad("difference-stiffening-below-one", ["difference", "--out", OUT, "--stiffening", "0.5,4"],
+        "stiffening"),
+    bad("difference-negative-damping", ["difference", "--out", OUT, "--damping", "-10"],
+        "damping"),
 ]
 
 SET = [
@@ -279,6 +301,30 @@ SET = [
         "grip.button_protrusion = 0.001"),
     bad("finger-release-for-pekalski", run_pekalski(case=LINEAR), "release.kind"),
     bad("set-mass-head-for-pekalski", run_pekalski(*_set("model.head=mass")), "model.head"),
+    bad("set-overflowing-number", ["show", LINEAR, *_set("arrow.length=1e400")],
+        "arrow.length = inf"),
+    bad("set-unit-in-capitals", ["show", LINEAR, *_set("arrow.length=0.7 M")],
+        "arrow.length = '0.7 M'"),
+    bad("set-zero-button-stiffness", run_fd(*_set("grip.button_stiffness=0")),
+        "grip.button_stiffness = 0"),
+    bad("set-head-in-capitals", ["show", LINEAR, *_set("model.head=HINGED")],
+        "model.head = 'HINGED'"),
+    bad("set-zero-density", ["show", LINEAR, *_set("arrow.density=0")], "arrow.density = 0"),
+    bad("set-zero-brace-height", ["show", LINEAR, *_set("bow.brace_height=0")],
+        "bow.brace_height = 0"),
+    bad("set-negative-draw-length", ["show", LINEAR, *_set("bow.draw_length=-0.6")],
+        "bow.draw_length = -0.6"),
+    bad("set-space-inside-key", ["show", LINEAR, *_set("arrow. length=0.7")],
+        "unknown key 'arrow. length'"),
+    bad("set-infinite-end-time", run_fd(*_set("model.end_time=inf")), "model.end_time = inf"),
+    bad("set-negative-stop-stiffness", ["show", LINEAR, *_set(
+        "grip.button_preload=1", "grip.button_stop_stiffness=-1")],
+        "grip.button_stop_stiffness = -1"),
+    bad("set-end-time-beyond-memory-fd", run_fd(*_set("model.end_time=1e9")),
+        "to t = 1e+09 s needs about"),
+    bad("set-end-time-beyond-memory-exudyn", run_exudyn(*_set("model.end_time=1e9")),
+        "to t = 1e+09 s needs about"),
+    bad("set-bow-too-weak-to-launch", run_fd(*_set("bow.stiffness=1e-9")), "needs about"),
 ]
 
 OPT = [
@@ -330,6 +376,25 @@ OPT = [
     bad("pekalski-string-leaves-one", run_pekalski(*_opt("string_leaves=1")),
         "string_leaves = 1"),
     bad("pekalski-two-search-points", run_pekalski(*_opt("n_search=2")), "n_search = 2"),
+    bad("fd-empty-option-name", run_fd(*_opt("=3")), "unknown option ''"),
+    bad("fd-two-equals", run_fd(*_opt("n_intervals=32=4")), "n_intervals = '32=4'"),
+    bad("fd-model-prefix-on-run", run_fd(*_opt("fd.n_intervals=32")),
+        "unknown option 'fd.n_intervals'"),
+    bad("fd-nan-step", run_fd(*_opt("dt=nan")), "dt = nan"),
+    bad("fd-infinite-step", run_fd(*_opt("dt=inf")), "dt = inf"),
+    bad("exudyn-infinite-step", run_exudyn(*_opt("step=inf")), "step = inf"),
+    bad("exudyn-infinite-rtol", run_exudyn(*_opt("newton_rtol=inf")), "newton_rtol = inf"),
+    bad("exudyn-nan-damping", run_exudyn(*_opt("axial_damping=nan")), "axial_damping = nan"),
+    bad("exudyn-nan-spectral-radius", run_exudyn(*_opt("spectral_radius=nan")),
+        "spectral_radius = nan"),
+    bad("exudyn-overflowing-iterations", run_exudyn(*_opt("newton_max_iterations=1e400")),
+        "newton_max_iterations = inf"),
+    bad("pekalski-modes-beyond-memory", run_pekalski(*_opt("n_modes=100000000")),
+        "n_modes = 100000000 with output_step"),
+    bad("pekalski-search-beyond-memory", run_pekalski(*_opt("n_search=1000000000000")),
+        "n_search = 1000000000000 needs about"),
+    bad("pekalski-infinite-output-step", run_pekalski(*_opt("output_step=inf")),
+        "output_step = inf"),
     # MODEL.KEY=VALUE of report and contact
     bad("report-option-without-model", ["report", "--out", OUT, *_opt("n_intervals=32")],
         "--opt n_intervals"),
@@ -382,6 +447,21 @@ TOML = [
         {"c.toml": b"[case]\nname = \"\xff\xfe\"\n"}),
     bad("toml-bad-base-of-base", ["show", "c.toml"], "unknown key 'arrow.lenght'",
         {"c.toml": '[case]\nbase = "b.toml"\n', "b.toml": BASE + "[arrow]\nlenght = 1\n"}),
+    bad("toml-list-for-a-number", ["show", "c.toml"], "arrow.length = [0.7]",
+        {"c.toml": BASE + "[arrow]\nlength = [0.7]\n"}),
+    bad("toml-table-for-a-number", ["show", "c.toml"], "arrow.length",
+        {"c.toml": BASE + "[arrow]\nlength = {value = 0.7}\n"}),
+    bad("toml-date-for-a-number", ["show", "c.toml"], "arrow.length",
+        {"c.toml": BASE + "[arrow]\nlength = 1979-05-27\n"}),
+    bad("toml-empty-file", ["show", "c.toml"], "missing key", {"c.toml": ""}),
+    bad("toml-base-cycle", ["show", "a.toml"], "a.toml",
+        {"a.toml": '[case]\nbase = "b.toml"\n', "b.toml": '[case]\nbase = "a.toml"\n'}),
+    bad("toml-base-is-a-directory", ["show", "c.toml"], "d.toml",
+        {"c.toml": '[case]\nbase = "d.toml"\n', "d.toml": None}),
+    bad("toml-force-table-a-number", ["show", "c.toml"], "bow.force_table",
+        {"c.toml": BASE.replace(LINEAR, TABLE) + "[bow]\nforce_table = 3\n"}),
+    bad("toml-group-not-a-table", ["show", "c.toml"], "arrow",
+        {"c.toml": BASE + "arrow = 3\n"}),
 ]
 
 FORCE_TABLE = [
@@ -430,6 +510,20 @@ FORCE_TABLE = [
         {"c.toml": BASE + '[bow]\nforce_table = "E.csv"\n', "E.csv": GOOD_TABLE}),
     bad("table-not-utf8", ["show", "c.toml"], "bow.force_table = 'E.csv'",
         {"c.toml": MODERN, "E.csv": b"0.2,0\n0.4,\xff\n0.7,150\n"}),
+    bad("table-header-in-lbf", ["show", "c.toml"], "E.csv: line 1: column 'force [lbf]' is in 'lbf'",
+        {"c.toml": MODERN, "E.csv": "draw length [m],force [lbf]\n0.2,0\n0.4,22\n0.7,34\n"}),
+    bad("table-header-in-mm", ["show", "c.toml"], "column 'draw length (mm)' is in 'mm'",
+        {"c.toml": MODERN, "E.csv": "draw length (mm),force (N)\n200,0\n400,100\n700,150\n"}),
+    bad("table-semicolons", ["show", "c.toml"], "E.csv: line 2",
+        {"c.toml": MODERN, "E.csv": "0.2;0\n0.4;100\n0.7;150\n"}),
+    bad("table-byte-order-mark", ["show", "c.toml"], "E.csv: line 1",
+        {"c.toml": MODERN, "E.csv": "\ufeff0.2,0\n0.4,100\n0.7,150\n"}),
+    bad("table-infinite-force", ["show", "c.toml"], "force must be a list of finite numbers",
+        {"c.toml": MODERN, "E.csv": "0.2,0\n0.4,inf\n0.7,150\n"}),
+    bad("table-two-header-rows", ["show", "c.toml"], "E.csv: line 2",
+        {"c.toml": MODERN, "E.csv": "D,E\nm,N\n0.2,0\n0.7,150\n"}),
+    bad("table-negative-draw-length", ["show", "c.toml"], "draw length -0.2 m is negative",
+        {"c.toml": MODERN, "E.csv": "-0.2,0\n0.4,100\n0.7,150\n"}),
 ]
 
 
@@ -489,6 +583,13 @@ BOW = [
         {"d.toml": 'provenance = "me"\n' + DESIGN.partition("[provenance]")[0]}),
     bad("bow-design-not-utf8", ["bow", "d.toml", "--out", OUT],
         "d.toml: cannot be read as UTF-8", {"d.toml": DESIGN.encode() + b"# \xff\n"}),
+    bad("bow-design-negative-limb", ["bow", "d.toml", "--out", OUT], "limb.length",
+        {"d.toml": design("length = \"0.538 m\"", "length = \"-0.538 m\"")}),
+    bad("bow-design-empty", ["bow", "d.toml", "--out", OUT], "d.toml", {"d.toml": ""}),
+    bad("bow-limb-beyond-memory", ["bow", "generic-recurve-66", "--out", OUT,
+                                   *_opt("n_limb=100000")], "n_limb = 100000 with n_string"),
+    bad("bow-infinite-release-end", ["bow", "generic-recurve-66", "--out", OUT,
+                                     *_opt("t_max=inf")], "t_max = inf"),
 ]
 
 OUTPUT = [
@@ -534,6 +635,17 @@ OUTPUT = [
         "o exists and is not an output of this suite", {"o/data.csv": "1,2\n"}),
     bad("bow-out-is-a-file", ["bow", "generic-recurve-66", "--out", "o.txt"],
         "o.txt exists and is not a directory", {"o.txt": "mine\n"}),
+    bad("out-name-too-long", ["run", LINEAR, "--model", "fd", "--out", "x" * 300, *FD],
+        "its name has 300 bytes"),
+    bad("out-nested-name-too-long", ["report", "--out", "new/" + "x" * 240],
+        "its name has 240 bytes"),
+    bad("out-dangling-symlink", ["run", LINEAR, "--model", "fd", "--out", "link", *FD],
+        "link is a symbolic link to nowhere/out, which does not exist",
+        {"link": Symlink("nowhere/out")}),
+    bad("out-is-the-root", ["run", PEKALSKI, "--model", "pekalski", "--out", "/"],
+        "output directory '/'"),
+    bad("out-is-a-device", ["run", LINEAR, "--model", "fd", "--out", "/dev/null", *FD],
+        "/dev/null exists and is not a directory"),
 ]
 
 CATALOGUE = CLI + SET + OPT + TOML + FORCE_TABLE + BOW + OUTPUT
@@ -547,6 +659,9 @@ def test_the_catalogue_has_at_least_100_entries():
 def _make(directory: Path, files: dict) -> None:
     for name, content in files.items():
         path = directory / name
+        if isinstance(content, Symlink):
+            path.symlink_to(content)
+            continue
         if content is None:
             path.mkdir(parents=True, exist_ok=True)
             continue
@@ -558,7 +673,8 @@ def _make(directory: Path, files: dict) -> None:
 
 
 def _tree(directory: Path) -> dict:
-    return {p.relative_to(directory).as_posix(): (p.read_bytes() if p.is_file() else None)
+    return {p.relative_to(directory).as_posix():
+            (os.readlink(p) if p.is_symlink() else p.read_bytes() if p.is_file() else None)
             for p in sorted(directory.rglob("*"))}
 
 
