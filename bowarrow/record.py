@@ -66,5 +66,7 @@ class RunRecord:
     @classmethod
     def record_arguments(cls, summary: dict) -> dict:
         """The constructor's keyword arguments for the block, read back from a summary written
-        by :meth:`record_summary`."""
-        return {name: summary[key] for name, key in cls.SUMMARY_KEYS.items()}
+        by :meth:`record_summary` (a summary written before ``log`` existed reads with an empty
+        one)."""
+        return {name: summary[key] if key != "log" else summary.get(key, [])
+                for name, key in cls.SUMMARY_KEYS.items()}

@@ -34,6 +34,11 @@ def test_write_and_read_round_trip(tmp_path):
     assert np.array_equal(back.field_y, result.field_y)
     assert back.events["contact_intervals"] == [[0.0, 0.004]]
     assert back.events["t_f"] is None
+    assert summary["log"] == [] and back.log == []
+    # a result directory written before summary.json had its log still reads
+    del summary["log"]
+    (out / "summary.json").write_text(json.dumps(summary))
+    assert Result.read(out).log == []
 
 
 def test_a_result_with_nan_is_refused():
