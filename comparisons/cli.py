@@ -40,6 +40,7 @@ plotting and no Exudyn).
 from __future__ import annotations
 
 import argparse
+import os
 import shlex
 import sys
 
@@ -115,6 +116,23 @@ def cmd_keys(args) -> None:
     for key, p in PARAMETERS.items():
         extra = f" one of {', '.join(map(str, p.choices))}" if p.choices else ""
         print(f"{key:26s} {p.unit or '':7s} {p.symbol:6s} {p.description}{extra}")
+
+
+def cmd_models(args) -> None:
+    """``paradox models [MODEL]``: the registry (:mod:`bowarrow.models`): each model's method,
+    formal orders, and every option with its default, unit, allowed values and meaning."""
+    if args.model is not None and args.model not in registry.MODELS:
+        raise OptionError(f"model {args.model!r}: use one of {', '.join(registry.MODELS)}")
+    print("Options: paradox run CASE --model MODEL --opt KEY=VALUE; in report and contact "
+          "--opt MODEL.KEY=VALUE.\n")
+    for name in [args.model] if args.model else registry.MODELS:
+        spec = registry.get(name)
+        orders = ", ".join(f"{k} {v:g}" for k, v in spec.orders.items()) or "exact"
+        print(f"{name}: {spec.description} (formal order: {orders})")
+        for key, option in spec.options.items():
+            unit = f" {option.unit}" if option.unit else ""
+            print(f"  {key} = {option.default!r}{unit}  ({option.allowed}) {option.meaning}")
+        print()
 
 
 def cmd_show(args) -> None:
@@ -701,6 +719,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("cases", help="list the shipped presets").set_defaults(func=cmd_cases)
     sub.add_parser("keys", help="list every valid case key").set_defaults(func=cmd_keys)
+    p = sub.add_parser("models", help="list the models and their options (defaults, units, "
+                       "allowed values)")
+    p.add_argument("model", nargs="?", default=None, help="one model (default all)")
+    p.set_defaults(func=cmd_models)
     p = sub.add_parser("show", help="show a resolved case")
     _case_argument(p)
     p.set_defaults(func=cmd_show)
@@ -720,6 +742,10 @@ def main(argv=None, prog: str = "paradox") -> int:
     except KeyboardInterrupt:
         print(f"{prog}: interrupted; nothing written for the unfinished work", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader of stdout went away (``paradox keys | head``): stop quietly, as cat does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except (CaseError, OptionError, FileExistsError) as err:
         print(f"{prog}: error: {err}", file=sys.stderr)
         return 2

@@ -153,3 +153,32 @@ def test_converge_refuses_a_case_the_model_cannot_represent_before_any_level(tmp
                  "grip.contact=rigid", "--out", str(tmp_path / "c")])
     assert code == 2 and "grip.contact = 'rigid' is not supported" in capsys.readouterr().err
     assert not (tmp_path / "c").exists()
+
+
+def test_models_lists_every_option_with_its_default_unit_and_range(capsys):
+    from bowarrow import models
+
+    assert main(["models"]) == 0
+    out = capsys.readouterr().out
+    for name, spec in models.MODELS.items():
+        assert f"{name}: {spec.description}" in out
+        for key, option in spec.options.items():
+            unit = f" {option.unit}" if option.unit else ""
+            assert f"  {key} = {option.default!r}{unit}  ({option.allowed})" in out
+    assert main(["models", "exudyn"]) == 0
+    assert "fd:" not in capsys.readouterr().out
+    assert main(["models", "nope"]) == 2
+    assert "model 'nope': use one of fd, exudyn" in capsys.readouterr().err
+
+
+def test_a_closed_pipe_ends_quietly():
+    """A reader that stops early (``paradox keys | head``): no traceback, the status of a
+    process ended by SIGPIPE (141). The pipe is closed before the command writes."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "comparisons.cli", "keys"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc.stdout.close()
+    err = proc.stderr.read()
+    assert proc.wait() == 141 and "Traceback" not in err, err
