@@ -14,7 +14,17 @@ Derived quantities (model spec, seed eq 5)
   axially only; or, if the rear mass is given, :math:`m_s = \rho A l + m_g + m_r`;
 - the draw length :math:`l_n = l - l_g` or the head overhang :math:`l_g = l - l_n`: the grip sits at
   :math:`X_g = l_n` and the head is :math:`l_g` beyond it at full draw;
-- the string's lateral spring at the nock :math:`k_n = \eta_b k_{ys}` (seed eq 6).
+- the string's lateral spring at the nock :math:`k_n = \eta_b k_{ys}` (seed eq 6);
+- the archers' numbers: the static spine (ASTM F2031) :math:`\delta = F L^3 / (48 EI)` with
+  :math:`F` = 1.94 lbf at mid-span of a :math:`L` = 28 in span, in thousandths of an inch
+  (:func:`spine_bending_stiffness` is its inverse, :math:`EI = F L^3/(48 \delta)`), the front of
+  centre :math:`FOC = 100 (x_b / l - 1/2)` % with the balance point
+  :math:`x_b = (\rho A l^2/2 + m_g l)/m_s` from the nock (the rear mass at the nock), and the
+  draw weight :math:`W = k_{xs} (l_n - l_0)` of the linear bow, its static force at full draw.
+
+``arrow.spine`` and ``bow.draw_weight`` are the archers' alternatives to
+``arrow.bending_stiffness`` and ``bow.stiffness`` (:data:`ALTERNATIVES`); ``arrow.spine`` is the
+one key whose value is not SI: it is held, like the archers write it, in thousandths of an inch.
 """
 
 from __future__ import annotations
@@ -26,6 +36,7 @@ from typing import Mapping
 
 from bowarrow.bow_force import LinearBow, NoForce, TabulatedBow
 from bowarrow.errors import CaseError
+from bowarrow.units import INCH, POUND_FORCE
 
 CONTACT_MODELS = ("unilateral", "bilateral", "rigid", "none")
 
@@ -56,11 +67,16 @@ PARAMETERS: dict[str, Parameter] = {p.key: p for p in (
     Parameter("arrow.density", "kg/m^3", "rho", "shaft material density (for rho*A if not given)"),
     Parameter("arrow.mass_per_length", "kg/m", "rhoA", "shaft mass per unit length"),
     Parameter("arrow.bending_stiffness", "N*m^2", "EI", "flexural rigidity of the shaft"),
+    Parameter("arrow.spine", "in/1000", "spine", "static spine (ASTM F2031): deflection in "
+              "thousandths of an inch of the shaft on a 28 in span under 1.94 lbf at mid-span; "
+              "EI = F L^3 / (48 delta) (or arrow.bending_stiffness)"),
     Parameter("arrow.mass", "kg", "m_s", "total arrow mass (give this or arrow.rear_mass)"),
     Parameter("arrow.rear_mass", "kg", "m_r", "fletching and nock mass, axial only (or arrow.mass)"),
     Parameter("arrow.head_mass", "kg", "m_g", "point mass of the head"),
     Parameter("bow.force_curve", None, "", "acceleration force E(D)", ("linear", "table", "none")),
     Parameter("bow.stiffness", "N/m", "k_xs", "static draw stiffness of the linear bow"),
+    Parameter("bow.draw_weight", "N", "W", "draw weight of the linear bow: its static force at "
+              "full draw l_n, W = k_xs (l_n - l_0), e.g. \"40 lbf\" (or bow.stiffness)"),
     Parameter("bow.forward_efficiency", "1", "eta_k", "efficiency of the linear bow, E = eta_k F"),
     Parameter("bow.force_table", None, "", "CSV path (draw length [m], force [N]) or inline "
               "{draw_length = [...], force = [...]}"),
@@ -101,7 +117,7 @@ PARAMETERS: dict[str, Parameter] = {p.key: p for p in (
 #: Keys that only some values of a choice use: choice -> {value: keys}. A key governed by a
 #: choice that does not use it is refused (in the user's file) or dropped (inherited).
 GOVERNED = {
-    "bow.force_curve": {"linear": ("bow.stiffness", "bow.forward_efficiency"),
+    "bow.force_curve": {"linear": ("bow.stiffness", "bow.draw_weight", "bow.forward_efficiency"),
                         "table": ("bow.force_table",)},
     "release.kind": {"finger": ("release.finger_travel", "release.finger_offset",
                                 "release.finger_path"),
@@ -114,6 +130,29 @@ GOVERNED = {
 #: Pairs of keys that say the same thing; a case gives exactly one of each pair.
 EXCLUSIVE = (("arrow.mass", "arrow.rear_mass"), ("bow.draw_length", "grip.head_overhang"),
              ("arrow.mass_per_length", "arrow.density"))
+
+#: Pairs of keys that say the same thing where a case may also give neither (the first derived
+#: from the geometry, or the pair not used by the case's choices): at most one of each.
+ALTERNATIVES = (("arrow.bending_stiffness", "arrow.spine"), ("bow.stiffness", "bow.draw_weight"))
+
+#: The static spine test (ASTM F2031): the mid-span load F [N] and the span L [m].
+SPINE_FORCE = 1.94 * POUND_FORCE
+SPINE_SPAN = 28 * INCH
+
+#: One thousandth of an inch [m], the unit of the static spine.
+SPINE_UNIT = INCH / 1000
+
+
+def spine_bending_stiffness(spine: float) -> float:
+    """EI = F L^3 / (48 delta) [N m^2] of a shaft with static spine ``spine`` (delta in
+    thousandths of an inch; ASTM F2031: F = 1.94 lbf at the middle of an L = 28 in span)."""
+    return SPINE_FORCE * SPINE_SPAN**3 / (48 * spine * SPINE_UNIT)
+
+
+def static_spine(bending_stiffness: float) -> float:
+    """The static spine delta = F L^3 / (48 EI) [thousandths of an inch] of a shaft of flexural
+    rigidity EI [N m^2] (the inverse of :func:`spine_bending_stiffness`)."""
+    return SPINE_FORCE * SPINE_SPAN**3 / (48 * bending_stiffness) / SPINE_UNIT
 
 
 def tube_area(d: float, g: float) -> float:
@@ -163,6 +202,13 @@ class Arrow:
     def rear_mass(self) -> float:
         """m_r = m_s - rho*A*l - m_g [kg]: fletching and nock, moving with the nock axially only."""
         return self.mass - self.shaft_mass - self.head_mass
+
+    @property
+    def front_of_centre(self) -> float:
+        """FOC = 100 (x_b/l - 1/2) [%], x_b = (rho*A*l^2/2 + m_g l)/m_s the balance point from
+        the nock (the rear mass sits at the nock)."""
+        balance = (self.shaft_mass * self.length / 2 + self.head_mass * self.length) / self.mass
+        return 100 * (balance / self.length - 0.5)
 
 
 @dataclass(frozen=True)
@@ -297,7 +343,8 @@ class Case:
     Attributes
     ----------
     values : Mapping[str, object]
-        The resolved input values by dotted key (SI), as given or defaulted; feeding them back to
+        The resolved input values by dotted key, in the key's unit of :data:`PARAMETERS` (SI but
+        for ``arrow.spine``), as given or defaulted; feeding them back to
         :func:`build_case` gives the same case.
     provenance : Mapping[str, str]
         Where each value comes from, by dotted key (derived keys included).
@@ -340,14 +387,21 @@ class Case:
             "arrow.area": (a.area, "m^2", "pi (d^2 - (d - 2g)^2)/4, seed eq 5"),
             "arrow.second_moment": (a.second_moment, "m^4", "pi (d^4 - (d - 2g)^4)/64, seed eq 5"),
             "arrow.mass_per_length": (a.mass_per_length, "kg/m", "rho*A"),
-            "arrow.bending_stiffness": (a.bending_stiffness, "N*m^2", "E*J"),
+            "arrow.bending_stiffness": (a.bending_stiffness, "N*m^2",
+                                        "E*J, or F L^3/(48 delta) of the spine"),
+            "arrow.spine": (static_spine(a.bending_stiffness), "in/1000",
+                            "F L^3/(48 EI), ASTM F2031: F = 1.94 lbf, L = 28 in"),
+            "arrow.front_of_centre": (a.front_of_centre, "%",
+                                      "100 (x_b/l - 1/2), x_b the balance point from the nock"),
             "arrow.axial_stiffness": (a.axial_stiffness, "N", "E*A"),
             "arrow.mass": (a.mass, "kg", "rho*A*l + m_g + m_r"),
             "arrow.rear_mass": (a.rear_mass, "kg", "m_s - rho*A*l - m_g"),
             "bow.draw_length": (b.draw_length, "m", "l - l_g"),
             "grip.head_overhang": (g.head_overhang, "m", "l - l_n"),
             "bow.string_stiffness": (b.string_stiffness, "N/m", "k_n = eta_b k_ys, seed eq 6"),
-        }
+        } | ({"bow.draw_weight": (b.force.stiffness * (b.draw_length - b.brace_height), "N",
+                                  "k_xs (l_n - l_0), the linear bow's force at full draw")}
+             if isinstance(b.force, LinearBow) else {})
 
 
 def build_case(values: Mapping[str, object], provenance: Mapping[str, str] | None = None,
@@ -430,7 +484,12 @@ class _CaseValues:
         return self.get(key, lambda x: 0 < x <= 1, "in (0, 1]")
 
     def check_exclusive(self) -> None:
-        """Exactly one key of each pair of :data:`EXCLUSIVE`."""
+        """Exactly one key of each pair of :data:`EXCLUSIVE`, at most one of
+        :data:`ALTERNATIVES`."""
+        for first, second in ALTERNATIVES:
+            if self.has(first) and self.has(second):
+                raise CaseError(f"{first} and {second} both given; they say the same thing, "
+                                "give one")
         for first, second in EXCLUSIVE:
             if self.has(first) and self.has(second):
                 raise CaseError(f"{first} and {second} both given; they say the same thing, "
@@ -466,6 +525,9 @@ def _build_arrow(r: _CaseValues) -> Arrow:
         r.prov["arrow.mass_per_length"] = "derived: density * A (seed eq 5)"
     if r.has("arrow.bending_stiffness"):
         ei = r.positive("arrow.bending_stiffness")
+    elif r.has("arrow.spine"):
+        ei = spine_bending_stiffness(r.positive("arrow.spine"))
+        r.prov["arrow.bending_stiffness"] = "derived: F L^3/(48 spine), ASTM F2031"
     else:
         ei = e_mod * second_moment
         r.prov["arrow.bending_stiffness"] = "derived: youngs_modulus * J (seed eq 5)"
@@ -501,7 +563,7 @@ def _build_bow(r: _CaseValues, length: float) -> Bow:
                         f"l_n = {draw!r} m")
     curve = r.get("bow.force_curve")
     if curve == "linear":
-        force = LinearBow(r.positive("bow.stiffness"), r.efficiency("bow.forward_efficiency"),
+        force = LinearBow(_linear_stiffness(r, draw - brace), r.efficiency("bow.forward_efficiency"),
                           brace)
     elif curve == "table":
         table = r.get("bow.force_table")
@@ -513,6 +575,14 @@ def _build_bow(r: _CaseValues, length: float) -> Bow:
         force = NoForce(brace)
     return Bow(force, draw, brace, r.positive("bow.lateral_stiffness"),
                r.efficiency("bow.lateral_efficiency"))
+
+
+def _linear_stiffness(r: _CaseValues, stroke: float) -> float:
+    """k_xs [N/m] of the linear bow: given, or W/(l_n - l_0) from the draw weight W."""
+    if r.has("bow.draw_weight"):
+        r.prov["bow.stiffness"] = "derived: draw_weight / (draw_length - brace_height)"
+        return r.positive("bow.draw_weight") / stroke
+    return r.positive("bow.stiffness")
 
 
 def _build_grip(r: _CaseValues, length: float, draw: float) -> Grip:

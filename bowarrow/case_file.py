@@ -8,7 +8,8 @@ with a unit (``outer_diameter = "6.75 mm"``; see :mod:`bowarrow.units`).
 Overrides ``KEY=VALUE`` (the CLI's ``--set``) are read as TOML values, so ``2.09``, ``true``,
 ``"6 mm"`` and ``'"hinged"'`` all work; a bare word that is not TOML is taken as a string. Setting
 one key of an exclusive pair (``arrow.mass``/``arrow.rear_mass``,
-``bow.draw_length``/``grip.head_overhang``) replaces the other.
+``bow.draw_length``/``grip.head_overhang``, ``arrow.bending_stiffness``/``arrow.spine``, ...;
+:data:`bowarrow.case.EXCLUSIVE` and :data:`bowarrow.case.ALTERNATIVES`) replaces the other.
 """
 
 from __future__ import annotations
@@ -20,7 +21,14 @@ from pathlib import Path
 from typing import Iterable, Mapping
 
 from bowarrow.bow_force import read_force_table
-from bowarrow.case import EXCLUSIVE, GOVERNED, PARAMETERS, Case, build_case
+from bowarrow.case import (
+    ALTERNATIVES,
+    EXCLUSIVE,
+    GOVERNED,
+    PARAMETERS,
+    Case,
+    build_case,
+)
 from bowarrow.errors import CaseError
 from bowarrow.units import to_si
 
@@ -88,7 +96,7 @@ def load_case(name_or_path: str | Path, overrides: Iterable[str] | Mapping[str, 
         _check_known(key)
         if key == "case.base":
             raise CaseError("--set case.base: a base is chosen in a case file, not on the command line")
-    for first, second in EXCLUSIVE:
+    for first, second in EXCLUSIVE + ALTERNATIVES:
         if first in keys and second in keys:
             raise CaseError(f"--set {first} and --set {second}: they say the same thing, give one")
     for key, value in items:
@@ -122,7 +130,7 @@ def _read_with_base(path: Path, seen: list[Path]) -> tuple[dict, dict, set]:
         if not isinstance(source, str):
             raise CaseError(f"{path}: [provenance] {key!r} = {source!r}: a source is a string")
     own.setdefault("case.name", path.stem)
-    for first, second in EXCLUSIVE:
+    for first, second in EXCLUSIVE + ALTERNATIVES:
         if first in own and second in own:
             raise CaseError(f"{path.name}: {first} and {second} both given; they say the same "
                             "thing, give one")
@@ -148,7 +156,7 @@ def _read_with_base(path: Path, seen: list[Path]) -> tuple[dict, dict, set]:
 
 def _assign(raw: dict, provenance: dict, key: str, value: object, source: str) -> None:
     """Set a value with its source; setting one key of an exclusive pair removes the other."""
-    for pair in EXCLUSIVE:
+    for pair in EXCLUSIVE + ALTERNATIVES:
         if key in pair:
             for other in pair:
                 raw.pop(other, None)

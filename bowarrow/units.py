@@ -2,24 +2,31 @@
 
 A value in a case file is either a bare number, read in the key's SI unit, or a string
 ``"<number> <unit>"`` such as ``"6.75 mm"`` or ``"34 lbf"``. Only the units listed here for the
-key's dimension are accepted; anything else is refused with the list of what is allowed.
+key's dimension are accepted; anything else is refused with the list of what is allowed. Each
+key's unit is SI but for the archers' static spine, held as they write it, in thousandths of an
+inch (``"in/1000"``: ``500``, ``"0.5 in"``).
 """
 
 from __future__ import annotations
 
 import re
 
-#: For each SI unit used by a case key: the accepted spellings and their factor to SI.
+INCH = 0.0254                #: [m], exact
+GRAIN = 6.479891e-5          #: [kg], the archers' grain (exact: 64.79891 mg)
+POUND_FORCE = 4.4482216152605    #: [N], exact
+
+#: For each unit of a case key: the accepted spellings and their factor to that unit.
 UNITS: dict[str, dict[str, float]] = {
-    "m": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "in": 0.0254},
-    "kg": {"kg": 1.0, "g": 1e-3, "gr": 6.479891e-5},  # gr: the archer's grain
-    "kg/m": {"kg/m": 1.0, "g/m": 1e-3, "g/cm": 0.1},
+    "m": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "in": INCH},
+    "kg": {"kg": 1.0, "g": 1e-3, "gr": GRAIN},
+    "kg/m": {"kg/m": 1.0, "g/m": 1e-3, "g/cm": 0.1, "gr/in": GRAIN / INCH},
     "kg/m^3": {"kg/m^3": 1.0, "g/cm^3": 1e3},
-    "N": {"N": 1.0, "mN": 1e-3, "lbf": 4.4482216152605},
+    "N": {"N": 1.0, "mN": 1e-3, "lbf": POUND_FORCE},
     "N/m": {"N/m": 1.0, "N/mm": 1e3, "lbf/in": 175.126835},
     "N*m^2": {"N*m^2": 1.0, "N*mm^2": 1e-6},
     "Pa": {"Pa": 1.0, "MPa": 1e6, "GPa": 1e9},
     "s": {"s": 1.0, "ms": 1e-3},
+    "in/1000": {"in/1000": 1.0, "in": 1000.0, "mm": 1e-3 / INCH * 1000},
     "1": {"1": 1.0},
     "1/m": {"1/m": 1.0},
     "N*m/rad": {"N*m/rad": 1.0},
