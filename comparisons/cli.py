@@ -24,6 +24,12 @@
                                            --calibrate first fits string_length, bending_scale,
                                            root_angle or curvature_scale to brace height,
                                            draw force and stored energy (as many as knobs)
+    paradox sweep SPEC.toml --out DIR [--executor processes|threads|dask] [--scheduler ADDRESS]
+                  [--workers N]
+                                           a design-space sweep: every point of the spec's
+                                           design solved, the quantities, the sensitivity
+                                           (comparisons.studies.sweep, comparisons.report.sweep);
+                                           rerun, it continues where it stopped
 
 CASE is a preset name or a TOML file. ``--opt`` passes resolution and solver options to the
 model's ``solve`` (e.g. ``--opt n_intervals=80``; the options of each model are in
@@ -512,6 +518,27 @@ def cmd_bow(args) -> None:
     print(f"wrote {out}/index.md")
 
 
+def cmd_sweep(args) -> None:
+    """``paradox sweep``: a SolverError (exit status 1) if every run failed; the directory is
+    written anyway."""
+    from comparisons.report.sweep import write_sweep
+    from comparisons.studies import sweep
+
+    spec = sweep.load_spec(args.spec)
+    found = sweep.run(spec, args.out, executor_kind=args.executor, workers=args.workers,
+                      scheduler=args.scheduler, progress=progress)
+    command = shlex.join(["paradox", "sweep", args.spec, "--out", args.out]
+                         + (["--executor", args.executor] if args.executor != "processes" else [])
+                         + (["--scheduler", args.scheduler] if args.scheduler else []))
+    out = write_sweep(found, args.out, command)
+    failed = sum(r["status"] != "ok" for r in found.records.values())
+    print(f"sweep of {spec.case}: {len(found.points)} points, {len(found.records)} runs, "
+          f"{failed} failed")
+    print(f"wrote {out}/index.md")
+    if found.records and failed == len(found.records):
+        raise SolverError(f"every run of the sweep failed; see {out}/sweep.csv")
+
+
 # -- the parser --------------------------------------------------------------------------------
 def _case_argument(p, default: str | None = None) -> None:
     if default is None:
@@ -646,6 +673,21 @@ def add_bow(sub) -> None:
     p.set_defaults(func=cmd_bow)
 
 
+def add_sweep(sub) -> None:
+    p = sub.add_parser("sweep", help="a design-space sweep (grid, lhs, morris, sobol) of a "
+                       "spec's varied case keys, with the sensitivity; continues a stopped sweep")
+    p.add_argument("spec", help="sweep spec (TOML: [sweep], [vary], [set], [options.MODEL])")
+    p.add_argument("--out", required=True, help="sweep directory to write")
+    p.add_argument("--executor", choices=("processes", "threads", "dask"), default="processes",
+                   help="where the runs go: local processes (default), threads, or dask "
+                        "(a LocalCluster, or the cluster at --scheduler)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="a running dask scheduler, e.g. tcp://10.0.0.1:8786 (--executor dask)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes or threads (default: os.cpu_count())")
+    p.set_defaults(func=cmd_sweep)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="paradox", description="The archer's paradox: "
                                      "cross-validated arrow-launch models (Kooi 1998).")
@@ -655,7 +697,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("show", help="show a resolved case")
     _case_argument(p)
     p.set_defaults(func=cmd_show)
-    for add in (add_run, add_report, add_converge, add_contact, add_difference, add_bow):
+    for add in (add_run, add_report, add_converge, add_contact, add_difference, add_bow,
+                add_sweep):
         add(sub)
     return parser
 

@@ -117,7 +117,7 @@ def print_progress(text: str) -> None:
 
 
 def run_tasks(tasks, reduce, executor: Executor | None = None, workers: int | None = None,
-              progress=print_progress, failures=FAILURES) -> dict:
+              progress=print_progress, failures=FAILURES, done=None) -> dict:
     """Run every task through ``executor``; returns {label: record}, failures included.
 
     Parameters
@@ -133,6 +133,9 @@ def run_tasks(tasks, reduce, executor: Executor | None = None, workers: int | No
         ``progress(text)`` once per finished task.
     failures : tuple of exception classes
         Recorded as failed runs (see the module docstring).
+    done : callable, optional
+        ``done(label, record)`` once per finished task, as it finishes, before ``progress`` (a
+        caller keeping records across interrupted runs).
     """
     labels = [t.label for t in tasks]
     if len(set(labels)) != len(labels):
@@ -154,6 +157,8 @@ def run_tasks(tasks, reduce, executor: Executor | None = None, workers: int | No
                 raise
             task = futures[future]
             records[task.label] = record
+            if done is not None:
+                done(task.label, record)
             state = "done" if record["status"] == "ok" else "FAILED: " + record["message"]
             progress(f"[{k}/{len(futures)}] {task.label} {state} ({record['wall_time']:.2f} s)")
     except BaseException:
