@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import difflib
 import tomllib
+from collections.abc import Iterable, Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Iterable, Mapping
 
 from bowarrow.bow_force import read_force_table
 from bowarrow.case import (
@@ -88,24 +88,44 @@ def load_case(name_or_path: str | Path, overrides: Iterable[str] | Mapping[str, 
     CaseError
         With a message naming the key, the value and what is allowed.
     """
-    raw, provenance, inherited = _read_with_base(resolve_case_path(name_or_path), [])
-    items = list(overrides.items() if isinstance(overrides, Mapping)
-                 else map(split_override, overrides))
-    keys = [key for key, _ in items]
-    for key in keys:
-        _check_known(key)
-        if key == "case.base":
-            raise CaseError("--set case.base: a base is chosen in a case file, not on the command line")
-    for first, second in EXCLUSIVE + ALTERNATIVES:
-        if first in keys and second in keys:
-            raise CaseError(f"--set {first} and --set {second}: they say the same thing, give one")
-    for key, value in items:
-        _assign(raw, provenance, key, _convert(key, value, Path.cwd()), "command line (--set)")
-        inherited.discard(key)
-        # keys of the file that only the old value of an overridden choice used are dropped
-        for governed in GOVERNED.get(key, {}).values():
-            inherited.update(k for k in governed if k in raw and k not in keys)
-    return build_case(raw, provenance, frozenset(inherited))
+    return case_loader(name_or_path)(overrides)
+
+
+def case_loader(name_or_path: str | Path):
+    """``load(overrides) -> Case``: :func:`load_case` of one file with any overrides, the file
+    (and its bases) read once, here (many cases of one file: a sweep's points).
+
+    Raises
+    ------
+    CaseError
+        For the file now, and for the overrides as :func:`load_case` when ``load`` is called.
+    """
+    file_raw, file_provenance, file_inherited = _read_with_base(resolve_case_path(name_or_path),
+                                                                [])
+
+    def load(overrides: Iterable[str] | Mapping[str, object] = ()) -> Case:
+        raw, provenance, inherited = dict(file_raw), dict(file_provenance), set(file_inherited)
+        items = list(overrides.items() if isinstance(overrides, Mapping)
+                     else map(split_override, overrides))
+        keys = [key for key, _ in items]
+        for key in keys:
+            _check_known(key)
+            if key == "case.base":
+                raise CaseError("--set case.base: a base is chosen in a case file, not on the "
+                                "command line")
+        for first, second in EXCLUSIVE + ALTERNATIVES:
+            if first in keys and second in keys:
+                raise CaseError(f"--set {first} and --set {second}: they say the same thing, "
+                                "give one")
+        for key, value in items:
+            _assign(raw, provenance, key, _convert(key, value, Path.cwd()), "command line (--set)")
+            inherited.discard(key)
+            # keys of the file that only the old value of an overridden choice used are dropped
+            for governed in GOVERNED.get(key, {}).values():
+                inherited.update(k for k in governed if k in raw and k not in keys)
+        return build_case(raw, provenance, frozenset(inherited))
+
+    return load
 
 
 def _read_with_base(path: Path, seen: list[Path]) -> tuple[dict, dict, set]:

@@ -71,17 +71,19 @@ def test_the_spec_gives_the_grid_in_order_with_units_converted(tmp_path):
 
 @pytest.mark.parametrize("change, message", [
     (("design = \"grid\"", "design = \"halton\""), r"spec.toml line 4: \[sweep\] design = 'halton'"),
-    (("\"arrow.spine\"", "\"arrow.spin\""), r"spec.toml line 7: \[vary\] unknown key 'arrow.spin'; "
-                                           r"did you mean 'arrow.spine'\?"),
+    (("\"arrow.spine\"", "\"arrow.spin\""), (r"spec.toml line 7: \[vary\] unknown key 'arrow.spin'; "
+                                           r"did you mean 'arrow.spine'\?")),
     ((", n = 5 }", " }"), r"spec.toml line 8: \[vary\] 'grip.button_stiffness': a range in a grid"),
-    (("\"3000 N/m\"", "\"3000 lbf\""), r"line 8: \[vary\] grip.button_stiffness = '3000 lbf': unit "
-                                       "'lbf' is not allowed here"),
-    (("n_intervals = 32", "n_intervals = 2"), r"line 11: \[options.fd\] option n_intervals = 2: "
-                                              "must be an integer >= 4"),
+    (("\"3000 N/m\"", "\"3000 lbf\""), (r"line 8: \[vary\] grip.button_stiffness = '3000 lbf': unit "
+                                       "'lbf' is not allowed here")),
+    (("n_intervals = 32", "n_intervals = 2"), (r"line 11: \[options.fd\] option n_intervals = 2: "
+                                              "must be an integer >= 4")),
     (("models = [\"fd\"]", "models = [\"fdd\"]"), r"line 3: \[sweep\] models: unknown model 'fdd'"),
-    (("design = \"grid\"", "design = \"lhs\""), r"line 7: \[vary\] 'arrow.spine': design 'lhs' "
-                                               "samples ranges"),
+    (("design = \"grid\"", "design = \"lhs\""), (r"line 7: \[vary\] 'arrow.spine': design 'lhs' "
+                                               "samples ranges")),
     (("[vary]", "[vary"), r"spec.toml: not valid TOML: .*line 6"),
+    (("case = \"kooi1998-linear\"", "case = \"kooi1989-linear\""),
+     r"line 2: \[sweep\] no case 'kooi1989-linear'.*did you mean 'kooi1998-linear'\?"),
 ])
 def test_a_spec_error_names_the_line_and_the_key(tmp_path, change, message):
     path = write(tmp_path, SPEC.replace(*change))

@@ -29,7 +29,7 @@ effects' mean μ, mean of absolute values μ* and standard deviation σ (Campolo
 ``sobol`` S1 and the total order ST (Saltelli 2010, Jansen's estimator), each with its
 bootstrap confidence interval at 95 %.
 
-Every point is built as a case (:func:`bowarrow.case_file.load_case`) and checked against each
+Every point is built as a case (:func:`bowarrow.case_file.case_loader`) and checked against each
 model (:meth:`bowarrow.models.ModelSpec.check_case`) before anything runs. A run is identified by
 the hash of its resolved case values, its model's solver and its options (:func:`run_key`); the
 runs done are appended to :data:`CACHE` in the output directory as they finish, so a sweep that
@@ -56,7 +56,7 @@ import numpy as np
 
 from bowarrow import models as registry
 from bowarrow.case import PARAMETERS
-from bowarrow.case_file import load_case
+from bowarrow.case_file import case_loader, resolve_case_path
 from bowarrow.errors import CaseError, OptionError
 from bowarrow.quantities import QUANTITIES
 from bowarrow.quantities import values as quantity_values
@@ -200,7 +200,13 @@ def _case(head: Mapping, path: Path, where: _Where) -> str:
     if not isinstance(case, str):
         raise CaseError(f"{where('case')}: [sweep] case = {case!r}: name a preset or a case file")
     sibling = path.parent / case
-    return str(sibling) if sibling.suffix == ".toml" and sibling.is_file() else case
+    if sibling.suffix == ".toml" and sibling.is_file():
+        return str(sibling)
+    try:
+        resolve_case_path(case)
+    except CaseError as err:
+        raise CaseError(f"{where('case')}: [sweep] {err}") from None
+    return case
 
 
 def _models(head: Mapping, where: _Where) -> tuple[str, ...]:
@@ -371,10 +377,10 @@ def build_cases(spec: Spec, point_values: list[dict], evaluations: Mapping[str, 
     CaseError
         For the first point that is not a valid case or that a model cannot represent, naming
         the point, its values, the key and what is allowed."""
-    cases = []
+    cases, load = [], case_loader(spec.case)
     for index, point in enumerate(point_values):
         try:
-            case = load_case(spec.case, dict(spec.fixed) | point)
+            case = load(dict(spec.fixed) | point)
             for name in spec.models:
                 if name in registry.MODELS and name not in evaluations:
                     registry.get(name).check_case(case)
