@@ -82,6 +82,10 @@ def test_the_spec_gives_the_grid_in_order_with_units_converted(tmp_path):
     (("design = \"grid\"", "design = \"lhs\""), (r"line 7: \[vary\] 'arrow.spine': design 'lhs' "
                                                "samples ranges")),
     (("[vary]", "[vary"), r"spec.toml: not valid TOML: .*line 6"),
+    (('design = "grid"', 'design = "lhs"\nsamples = 20'),
+     r"line 5: \[sweep\] samples = 20: the Latin hypercube's RBD-FAST indices need more than 20"),
+    (('design = "grid"', 'design = "sobol"\nsamples = 100'),
+     r"line 5: \[sweep\] samples = 100: the Sobol' design needs a power of 2"),
     (("case = \"kooi1998-linear\"", "case = \"kooi1989-linear\""),
      r"line 2: \[sweep\] no case 'kooi1989-linear'.*did you mean 'kooi1998-linear'\?"),
 ])
@@ -144,6 +148,17 @@ def test_a_dask_local_cluster_gives_the_same_sweep_csv(reference, tmp_path):
     spec, out = reference
     assert main(["sweep", str(spec), "--out", str(tmp_path / "dask"), "--executor", "dask",
                  "--workers", "2"]) == 0
+    assert table(tmp_path / "dask") == table(out)
+
+
+def test_a_running_dask_scheduler_and_threads_give_the_same_sweep_csv(reference, tmp_path):
+    distributed = pytest.importorskip("distributed", reason="dask.distributed is the cluster "
+                                                            "extra")
+    spec, out = reference
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        assert main(["sweep", str(spec), "--out", str(tmp_path / "dask"), "--executor", "dask",
+                     "--scheduler", cluster.scheduler_address]) == 0
     assert table(tmp_path / "dask") == table(out)
     assert main(["sweep", str(spec), "--out", str(tmp_path / "threads"), "--executor",
                  "threads"]) == 0

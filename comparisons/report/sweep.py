@@ -206,8 +206,13 @@ def sensitivity_figure(sweep: Sweep, path: Path) -> str:
     return path.name
 
 
+#: How many keys the page's ranking names per quantity (sensitivity.csv has them all).
+RANKED = 5
+
+
 def ranking(sweep: Sweep) -> list[list[str]]:
-    """Per model and quantity, the varied keys in the order of the design's first measure."""
+    """Per model and quantity, the :data:`RANKED` most important varied keys by the design's
+    first measure, with its value and confidence."""
     table = []
     measure = sweep.sensitivity[0]["measure"] if sweep.sensitivity else None
     for model in sweep.spec.models:
@@ -222,7 +227,7 @@ def ranking(sweep: Sweep) -> list[list[str]]:
             mine.sort(key=lambda r: r["rank"])
             table.append([model, name, measure, ", ".join(
                 f"{r['parameter']} {digits(r['value'], 3)} ± {digits(r['confidence'], 2)}"
-                for r in mine)])
+                for r in mine[:RANKED])])
     return table
 
 
@@ -250,8 +255,8 @@ def page(sweep: Sweep, command: str, figures: list[str]) -> list:
                     [[str(i), m, one_line(msg)] for i, m, msg in failed[:50]])]
     if sweep.sensitivity:
         blocks += [("h", 2, "Sensitivity"),
-                   ("p", "The varied keys, most important first (sensitivity.csv holds "
-                    + "every measure)."),
+                   ("p", f"The {RANKED} most important varied keys, most important first "
+                    + "(sensitivity.csv holds every key and measure)."),
                    ("table", ["model", "quantity", "measure", "keys"], ranking(sweep))]
     blocks.append(("h", 2, "Figures"))
     blocks += [("figure", name, name.removesuffix(".png")) for name in figures]

@@ -72,6 +72,9 @@ EXECUTORS = ("processes", "threads", "dask")
 MARKER = "sweep.csv"
 CACHE = "runs.jsonl"
 
+#: The harmonics of RBD-FAST's first-order indices (SALib's M) on a Latin hypercube.
+RBD_HARMONICS = 10
+
 _SWEEP_KEYS = {"case", "models", "design", "samples", "seed", "levels"}
 
 
@@ -316,6 +319,13 @@ def _options(document: Mapping, where: _Where) -> dict:
 
 
 def _check_design(spec: Spec, where: _Where) -> None:
+    if spec.design == "lhs" and spec.samples <= 2 * RBD_HARMONICS:
+        raise CaseError(f"{where('samples')}: [sweep] samples = {spec.samples}: the Latin "
+                        f"hypercube's RBD-FAST indices need more than {2 * RBD_HARMONICS} points "
+                        f"(its {RBD_HARMONICS} harmonics)")
+    if spec.design == "sobol" and spec.samples & (spec.samples - 1):
+        raise CaseError(f"{where('samples')}: [sweep] samples = {spec.samples}: the Sobol' "
+                        "design needs a power of 2 (e.g. 64, 128, 256)")
     for axis in spec.axes:
         if spec.design == "grid" and axis.values is None:
             raise CaseError(f"{where(axis.key)}: [vary] {axis.key!r}: a range in a grid design "
@@ -324,9 +334,6 @@ def _check_design(spec: Spec, where: _Where) -> None:
             raise CaseError(f"{where(axis.key)}: [vary] {axis.key!r}: design {spec.design!r} "
                             "samples ranges { min = ..., max = ... }; a list (or n) is for "
                             "design = 'grid'")
-    if spec.design == "sobol" and spec.samples & (spec.samples - 1):
-        raise CaseError(f"{where('samples')}: [sweep] samples = {spec.samples}: the Sobol' "
-                        "design needs a power of 2 (e.g. 64, 128, 256)")
     if spec.design != "grid":
         salib()
 
@@ -681,7 +688,7 @@ def _analyze(spec: Spec, matrix: np.ndarray, y: np.ndarray) -> dict:
 
     x = np.asarray(matrix, dtype=float)
     if spec.design == "lhs":
-        return rbd_fast.analyze(spec.problem, x, y, seed=spec.seed)
+        return rbd_fast.analyze(spec.problem, x, y, M=RBD_HARMONICS, seed=spec.seed)
     if spec.design == "morris":
         return morris.analyze(spec.problem, x, y, num_levels=spec.levels, seed=spec.seed)
     return sobol.analyze(spec.problem, y, calc_second_order=False, seed=spec.seed)
