@@ -31,7 +31,6 @@ design = "grid"
 
 [options.fd]
 n_intervals = 32
-dt = 4e-6
 """
 
 
@@ -66,7 +65,7 @@ def test_the_spec_gives_the_grid_in_order_with_units_converted(tmp_path):
     assert len(points) == 40 and points[0] == {"arrow.spine": 700.0, "grip.button_stiffness": 400.0}
     assert points[1] == {"arrow.spine": 700.0, "grip.button_stiffness": 1050.0}   # last fastest
     assert spec.fixed == {"arrow.head_mass": pytest.approx(60 * 6.479891e-5, rel=1e-12)}
-    assert spec.options == {"fd": {"n_intervals": 32, "dt": 4e-6}}
+    assert spec.options == {"fd": {"n_intervals": 32}}
 
 
 @pytest.mark.parametrize("change, message", [
@@ -165,20 +164,51 @@ def test_a_running_dask_scheduler_and_threads_give_the_same_sweep_csv(reference,
     assert table(tmp_path / "threads") == table(out)
 
 
-def test_a_killed_sweep_rerun_continues_and_gives_the_same_sweep_csv(reference, tmp_path):
-    spec, out = reference
-    target = tmp_path / "killed"
-    command = [sys.executable, "-m", "comparisons.cli", "sweep", str(spec), "--out", str(target),
-               "--workers", "2"]
-    process = subprocess.Popen(command, cwd=ROOT, stderr=subprocess.PIPE, text=True,
-                               start_new_session=True)
+def processes_naming(marker: str) -> list[int]:
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                if marker in (entry / "cmdline").read_bytes().decode(errors="replace"):
+                    found.append(int(entry.name))
+            except OSError:
+                pass
+    return found
+
+
+def stop_after_three_runs(command, target: Path, how) -> subprocess.Popen:
+    """Start the sweep, and send it ``how`` once three runs are in its cache."""
+    process = subprocess.Popen(command, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     cache = target / sweep.CACHE
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and process.poll() is None and (
             not cache.is_file() or cache.read_text().count("\n") < 3):
         time.sleep(0.01)
-    os.kill(process.pid, signal.SIGKILL)
-    process.communicate()
+    os.kill(process.pid, how)
+    process.communicate(timeout=60)
+    deadline = time.monotonic() + 20
+    while processes_naming(str(target)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert processes_naming(str(target)) == [], "worker processes outlived the sweep"
+    return process
+
+
+def test_ctrl_c_stops_a_sweep_with_its_runs_kept(reference, tmp_path):
+    spec, _ = reference
+    target = tmp_path / "stopped"
+    command = [sys.executable, "-m", "comparisons.cli", "sweep", str(spec), "--out", str(target),
+               "--workers", "2"]
+    process = stop_after_three_runs(command, target, signal.SIGINT)
+    assert process.returncode == 130
+    assert 3 <= len(sweep.read_cache(target)) < 40 and not (target / "sweep.csv").exists()
+
+
+def test_a_killed_sweep_rerun_continues_and_gives_the_same_sweep_csv(reference, tmp_path):
+    spec, out = reference
+    target = tmp_path / "killed"
+    command = [sys.executable, "-m", "comparisons.cli", "sweep", str(spec), "--out", str(target),
+               "--workers", "2"]
+    stop_after_three_runs(command, target, signal.SIGKILL)
     done = len(sweep.read_cache(target))
     assert 3 <= done < 40, f"the kill came at {done} of 40 runs"
     assert not (target / "sweep.csv").exists()
