@@ -217,3 +217,19 @@ def test_a_killed_sweep_rerun_continues_and_gives_the_same_sweep_csv(reference, 
     assert rerun.returncode == 0, rerun.stderr
     assert f"{done} in the cache, {40 - done} to run" in rerun.stderr
     assert table(target) == table(out)
+
+
+def test_a_grid_over_choices_writes_them_as_text(tmp_path):
+    xarray = pytest.importorskip("xarray", reason="xarray is a test extra")
+    path = write(tmp_path, SPEC.replace(
+        '"arrow.spine" = [700, 800, 900, 1000, 1100, 1200, 1300, 5000]\n'
+        '"grip.button_stiffness" = { min = "400 N/m", max = "3000 N/m", n = 5 }',
+        '"release.finger_path" = ["linear", "smooth"]\n"model.head" = ["mass", "hinged"]'))
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--executor", "threads"]) == 0
+    rows = table(tmp_path / "out")
+    assert [(r["release.finger_path"], r["model.head"]) for r in rows] == [
+        ("linear", "mass"), ("linear", "hinged"), ("smooth", "mass"), ("smooth", "hinged")]
+    with xarray.open_dataset(tmp_path / "out" / "sweep.nc") as ds:
+        assert list(ds["model.head"].values) == ["mass", "hinged", "mass", "hinged"]
+        assert [repr(float(v)) for v in ds["t_f"].values[:, 0]] == [r["t_f [s]"] for r in rows]
+    assert "quantities.png" not in {p.name for p in (tmp_path / "out").iterdir()}

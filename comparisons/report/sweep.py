@@ -84,11 +84,11 @@ def write_sweep(sweep: Sweep, out: str | Path, command: str) -> Path:
 
 
 def _characters(nc, name: str, dimension: str, texts) -> None:
-    """A text variable: characters on (dimension, dimension_strlen), UTF-8, NUL-padded."""
+    """A text variable: characters on (dimension, name_strlen), UTF-8, NUL-padded."""
     encoded = [str(t).encode() for t in texts]
     width = max([len(e) for e in encoded] + [1])
-    nc.createDimension(f"{dimension}_strlen", width)
-    var = nc.createVariable(name, "c", (dimension, f"{dimension}_strlen"))
+    nc.createDimension(f"{name}_strlen", width)
+    var = nc.createVariable(name, "c", (dimension, f"{name}_strlen"))
     padded = [e.ljust(width, b"\0") for e in encoded]
     var[:] = np.array([[e[i:i + 1] for i in range(width)] for e in padded], dtype="S1")
     var._Encoding = "utf-8"
@@ -118,7 +118,7 @@ def write_netcdf(sweep: Sweep, path: Path) -> None:
         records = [[sweep.records[sweep.keys[i, m]] for m in spec.models] for i in range(n)]
         for name, unit in quantity_units(sweep).items():
             _variable(nc, name, ("point", "model"),
-                      [[sweep.quantity(m, name)[i] for m in spec.models] for i in range(n)],
+                      np.column_stack([sweep.quantity(m, name) for m in spec.models]),
                       unit, QUANTITIES.get(name))
         status = nc.createVariable("status", "b", ("point", "model"))
         status[:] = [[r["status"] != "ok" for r in row] for row in records]

@@ -544,14 +544,6 @@ class Sweep:
                          if self.records[self.keys[i, model]]["status"] == "ok" else math.nan
                          for i in range(len(self.points))], dtype=float)
 
-    def to_dict(self) -> dict:
-        """The spec, the points, the runs by point and model, and the sensitivity (JSON-ready)."""
-        return jsonable({"case": self.spec.case, "models": self.spec.models,
-                         "design": self.spec.design, "points": self.points,
-                         "runs": [{"point": i, "model": m, "key": k} | self.records[k]
-                                  for (i, m), k in self.keys.items()],
-                         "sensitivity": self.sensitivity})
-
 
 def prepare(spec: Spec, evaluations: Mapping[str, Evaluation] | None = None):
     """The sweep's points, validated (:func:`build_cases`), and each model's evaluation:
