@@ -9,7 +9,8 @@ A sweep directory holds
 - ``sweep.nc``: the same numbers, netCDF-3 (``scipy.io.netcdf_file``; xarray, ncdump), on the
   dimensions ``point`` x ``model``, with units; ``status`` 0 ok, 1 failed;
 - ``sensitivity.csv`` (sampling designs): :func:`comparisons.studies.sweep.sensitivity`'s rows;
-- ``quantities.png`` (each quantity against the first numeric varied key, every model),
+- ``quantities.png`` (each quantity against its most important varied key, or the first
+  numeric one, every model),
   ``sensitivity.png`` (sampling designs: each quantity's first measure per key, with its
   confidence interval), ``index.md`` and ``index.html`` (the same page, figures embedded);
 - ``runs.jsonl``: the cache of the sweep's runs (:data:`comparisons.studies.sweep.CACHE`).
@@ -136,27 +137,35 @@ def _variable(nc, name: str, dims: tuple, data, unit: str, about) -> None:
         var.long_name = meaning
 
 
-def _numeric_axis(sweep: Sweep):
-    return next((a for a in sweep.spec.axes if a.unit), None)
+def _leading_axes(sweep: Sweep) -> dict:
+    """{quantity: the varied key to plot it against}: the first model's top-ranked key where
+    there is a sensitivity, else the first numeric key (none without one)."""
+    first = next((a for a in sweep.spec.axes if a.unit), None)
+    axes = {a.key: a for a in sweep.spec.axes}
+    top = {r["quantity"]: axes[r["parameter"]] for r in sweep.sensitivity
+           if r["model"] == sweep.spec.models[0] and r["rank"] == 1}
+    return {name: top.get(name, first) for name in quantity_units(sweep)} if first else {}
 
 
 def quantities_figure(sweep: Sweep, path: Path) -> str | None:
-    """Each quantity against the first numeric varied key, one marker colour per model; the
-    figure's name, or None without a numeric key."""
+    """Each quantity against a varied key (:func:`_leading_axes`), one marker colour per model;
+    the figure's name, or None without a numeric key."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    axis = _numeric_axis(sweep)
-    if axis is None:
+    leading = _leading_axes(sweep)
+    if not leading:
         return None
     units = quantity_units(sweep)
     columns = 4
     lines = math.ceil(len(units) / columns)
-    fig, panels = plt.subplots(lines, columns, figsize=(12, 2.4 * lines), squeeze=False)
-    x = np.array([p[axis.key] for p in sweep.points], dtype=float)
+    height = 2.4 * lines
+    fig, panels = plt.subplots(lines, columns, figsize=(12, height), squeeze=False)
     for panel, (name, unit) in zip(panels.flat, units.items()):
+        axis = leading[name]
+        x = np.array([p[axis.key] for p in sweep.points], dtype=float)
         for model in sweep.spec.models:
             panel.plot(x, sweep.quantity(model, name), ".", ms=4, label=model)
         panel.set_title(header(name, unit), fontsize=9)
@@ -165,8 +174,8 @@ def quantities_figure(sweep: Sweep, path: Path) -> str | None:
     for panel in list(panels.flat)[len(units):]:
         panel.set_visible(False)
     panels.flat[0].legend(fontsize=7)
-    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.12 / lines, top=1 - 0.08 / lines,
-                        wspace=0.35, hspace=0.75)
+    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.55 / height, top=1 - 0.3 / height,
+                        wspace=0.35, hspace=0.9)
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path.name
