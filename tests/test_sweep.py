@@ -88,10 +88,14 @@ def test_the_spec_gives_the_grid_in_order_with_units_converted(tmp_path):
     (("case = \"kooi1998-linear\"", "case = \"kooi1989-linear\""),
      r"line 2: \[sweep\] no case 'kooi1989-linear'.*did you mean 'kooi1998-linear'\?"),
 ])
-def test_a_spec_error_names_the_line_and_the_key(tmp_path, change, message):
+def test_a_spec_error_names_the_line_and_the_key(tmp_path, capsys, change, message):
     path = write(tmp_path, SPEC.replace(*change))
     with pytest.raises((CaseError, OptionError), match=message):
         sweep.load_spec(path)
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 2   # one line, no trace
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("paradox: error: ") and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
 
 
 def test_a_bad_point_is_refused_with_its_key_and_value_before_anything_runs(tmp_path, capsys):
