@@ -90,3 +90,16 @@ def test_paradox_keys_gives_the_spine_formula_and_its_standard(capsys):
     assert "ASTM F2031" in lines["arrow.spine"] and "EI = F L^3 / (48 delta)" in lines["arrow.spine"]
     assert "28 in" in lines["arrow.spine"] and "1.94 lbf" in lines["arrow.spine"]
     assert "in/1000" in lines["arrow.spine"] and "W = k_xs (l_n - l_0)" in lines["bow.draw_weight"]
+
+
+def test_the_studies_that_rewrite_a_case_take_the_archers_keys():
+    from comparisons.studies.bow_claims import other_bow_case
+    from comparisons.studies.model_difference import variant
+
+    stiffened = variant(STANDARD, ["arrow.spine=900"], stiffening=4.0)   # EI kept, EA x 4
+    assert stiffened.arrow.bending_stiffness == load_case(STANDARD, {"arrow.spine": 900}) \
+        .arrow.bending_stiffness
+    by_weight = load_case(STANDARD, {"bow.draw_weight": "40 lbf"})
+    assert other_bow_case(by_weight).bow.force.kind == "table"
+    back = other_bow_case(load_case("kooi1998-modern"))
+    assert back.bow.force.stiffness == load_case(STANDARD).bow.force.stiffness

@@ -172,11 +172,12 @@ def modern_label(design: BowDesign) -> str:
 def modern_case(design: BowDesign, rel):
     """The design's arrow case driven by the release's E(D) (:meth:`BowRelease.force_table`),
     built in memory: ``bow.force_curve = "table"`` in place of the linear bow."""
+    from bowarrow.case import GOVERNED
     from bowarrow.case_file import case_from_values
 
     d, e = rel.force_table()
     values = {k: v for k, v in design.arrow_case.values.items()
-              if k not in ("bow.stiffness", "bow.forward_efficiency")}
+              if k not in GOVERNED["bow.force_curve"]["linear"]}
     provenance = {k: v for k, v in design.arrow_case.provenance.items() if k in values}
     values.update({"case.name": f"{design.arrow_case.name}+{design.name}",
                    "bow.force_curve": "table",

@@ -61,7 +61,8 @@ def other_bow_case(case):
     preset = load_case(MODERN_PRESET if curve == "linear" else LINEAR_PRESET)
     new_curve = preset.values["bow.force_curve"]
     dropped = set(GOVERNED["bow.force_curve"][curve])
-    taken = ("bow.force_curve", *GOVERNED["bow.force_curve"][new_curve])
+    taken = ("bow.force_curve", *(k for k in GOVERNED["bow.force_curve"][new_curve]
+                                  if k in preset.values))     # bow.stiffness or draw_weight
     values = {k: v for k, v in case.values.items() if k not in dropped}
     provenance = {k: v for k, v in case.provenance.items() if k not in dropped}
     for key in taken:

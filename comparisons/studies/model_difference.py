@@ -154,6 +154,7 @@ def variant(name, overrides, scale: float = 1.0, stiffening: float = 1.0):
     if stiffening != 1.0:
         arrow = base.arrow
         changes["arrow.youngs_modulus"] = arrow.youngs_modulus * stiffening
+        changes.pop("arrow.spine", None)           # EI kept as it is, however it was given
         changes["arrow.bending_stiffness"] = arrow.bending_stiffness
     return load_case(name, changes)
 
