@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from bowarrow.case_file import load_case
-from bowarrow.forward import ForwardMotion
+from bowarrow.forward import ForwardMotion, table_motion
 
 
 def integrate(case, t_end):
@@ -54,18 +54,74 @@ def test_linear_bow_events_and_exit_speed_in_closed_form():
     assert motion.end_time == motion.events.t_g
 
 
-def test_tabulated_linear_bow_reproduces_the_closed_form():
-    # PCHIP reproduces data on a straight line exactly, so a table of the linear bow on
-    # [l_0, l_n] must give the closed form up to the integrator's tolerance (rtol 1e-12).
+@pytest.mark.parametrize("knots", [12, 1459])
+def test_tabulated_linear_bow_reproduces_the_closed_form(knots):
+    """PCHIP reproduces data on a straight line exactly, so a table of the linear bow on
+    [l_0, l_n] is the harmonic motion s = (l_n - l_0)(1 - cos wt): the energy integral and its
+    quadrature give it to rounding (on as many knots as kooi1998-modern's table too)."""
     case = load_case("kooi1998-linear")
-    draw = np.linspace(case.bow.brace_height, case.bow.draw_length, 12)
+    draw = np.linspace(case.bow.brace_height, case.bow.draw_length, knots)
     tab = ForwardMotion(table_case(draw, case.bow.force(draw)))
     exact = ForwardMotion(case)
     for name in ("t_r", "t_l", "t_g"):
-        assert getattr(tab.events, name) == pytest.approx(getattr(exact.events, name), rel=1e-9)
-    t = np.linspace(0, exact.events.t_g, 200)
-    assert np.max(np.abs(tab.s(t) - exact.s(t))) < 1e-10
-    assert tab.exit_speed == pytest.approx(exact.exit_speed, rel=1e-10)
+        assert getattr(tab.events, name) == pytest.approx(getattr(exact.events, name),
+                                                          rel=1e-14, abs=1e-17)
+    t = np.concatenate([np.linspace(0, 1e-4, 501), np.linspace(0, exact.events.t_g, 5001)])
+    s, v, a = tab.state(t)
+    s0, v0, a0 = exact.state(t)
+    assert np.max(np.abs(s - s0)) < 1e-14                     # m, of a 0.42 m stroke
+    assert np.max(np.abs(v - v0)) < 1e-11                     # m/s, of 49.5 m/s (SPLIT_TOL)
+    assert np.max(np.abs(a - a0)) < 1e-9                      # m/s^2, of 5800 m/s^2
+    assert tab.exit_speed == pytest.approx(exact.exit_speed, rel=1e-14)
+    s_work = np.linspace(0, 0.5, 101)
+    assert np.max(np.abs(tab.work(s_work) - exact.work(s_work))) < 1e-12   # J, of 22.6 J
+
+
+def test_tabulated_motion_against_a_tight_numerical_integration():
+    """kooi1998-modern's 1459-knot PCHIP table: DOP853 at rtol 1e-13 (an independent
+    integration of the ODE) agrees on t_l to 1e-11 s and on s(t), v(t) to its own accuracy."""
+    case = load_case("kooi1998-modern")
+    f, l_n, m = case.bow.force, case.bow.draw_length, case.arrow.mass
+
+    def leaves(t, y):
+        return y[0] - (l_n - case.bow.brace_height)
+
+    leaves.terminal = True
+    sol = solve_ivp(lambda t, y: [y[1], f(l_n - y[0]) / m], (0, 0.05), [0, 0],
+                    method="DOP853", rtol=1e-13, atol=1e-16, events=leaves, dense_output=True)
+    motion = ForwardMotion(case)
+    t_l = sol.t_events[0][0]
+    assert abs(motion.events.t_l - t_l) < 1e-11
+    t = np.linspace(0, t_l, 2001)
+    s_ref, v_ref = sol.sol(t)
+    s, v, _ = motion.state(t)
+    assert np.max(np.abs(s - s_ref)) < 2e-10                  # m
+    assert np.max(np.abs(v - v_ref)) < 2e-7                   # m/s, of 50.5 m/s
+    assert float(motion.s(motion.time_at(0.1))) == pytest.approx(0.1, abs=1e-15)
+
+
+def test_tabulated_work_is_the_integral_of_the_pchip():
+    """work(s) against scipy's own antiderivative of the same PCHIP, and the exit speed its
+    energy: m v^2/2 = int_{l_0}^{l_n} E dD."""
+    from scipy.interpolate import PchipInterpolator
+
+    case = load_case("kooi1998-modern")
+    bow = case.bow
+    prim = PchipInterpolator(np.asarray(bow.force.draw_length),
+                             np.asarray(bow.force.force)).antiderivative()
+    motion = ForwardMotion(case)
+    s = np.linspace(0, bow.draw_length - bow.brace_height, 997)
+    exact = prim(bow.draw_length) - prim(bow.draw_length - s)
+    assert np.max(np.abs(motion.work(s) - exact)) < 1e-12 * exact[-1]
+    assert 0.5 * case.arrow.mass * motion.exit_speed**2 == pytest.approx(exact[-1], rel=1e-13)
+
+
+def test_tabulated_motion_is_built_once_per_table():
+    case = load_case("kooi1998-modern")
+    bow = case.bow
+    first = table_motion(bow.force, bow.draw_length, case.arrow.mass)
+    assert table_motion(load_case("kooi1998-modern").bow.force, bow.draw_length,
+                        case.arrow.mass) is first
 
 
 def test_tabulated_nonlinear_bow_against_numerical_integration_and_energy():

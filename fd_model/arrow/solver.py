@@ -126,7 +126,6 @@ import time
 from typing import NamedTuple
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from bowarrow import models
 from bowarrow.case import Case, Grip
@@ -702,22 +701,7 @@ class _Run:
                 "bending": g.bending_energy(y),
                 "string_spring": string,
                 "button_spring": button,
-                "work_E": self._work_of_bow(s),
+                "work_E": self.motion.work(s),
                 "work_fingers": np.concatenate([zero, np.cumsum(d_fingers)]),
                 "work_axial": np.concatenate([zero, np.cumsum(d_axial)]),
                 "work_slide": np.concatenate([zero, np.cumsum(d_slide)])}
-
-    def _work_of_bow(self, s):
-        r"""int_{l_n - s}^{l_n} E(D) dD [J] (zero force below brace height)."""
-        bow = self.case.bow
-        force = bow.force
-        d = np.maximum(bow.draw_length - s, bow.brace_height)
-        if force.kind == "linear":
-            k = force.efficiency * force.stiffness
-            full = bow.draw_length - bow.brace_height
-            return 0.5 * k * (full**2 - (d - bow.brace_height) ** 2)
-        if force.kind == "table":
-            prim = PchipInterpolator(np.asarray(force.draw_length),
-                                     np.asarray(force.force)).antiderivative()
-            return prim(bow.draw_length) - prim(d)
-        return np.zeros_like(s)
