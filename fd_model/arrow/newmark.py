@@ -61,10 +61,9 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg.lapack import dpbsv
+from scipy.linalg.lapack import dpbsv, dpbtrf, dpbtrs
 
 from bowarrow.errors import SolverError
-
 from fd_model.arrow.discretization import BANDS, BeamGrid
 
 # the upper triangle of a 4x4 block at nodes k0..k0+3, entries (p, q), p <= q, at
@@ -155,6 +154,7 @@ class Newmark:
         self._row0_bending = grid.bending_band[BANDS - cols, cols].copy()
         self._row0_axial = grid.axial_band[BANDS - cols, cols].copy()
         self._bases = {}
+        self._factors = {}    # dt -> the factor of a constant step matrix (constant_matrix)
         self._ab = np.empty_like(self._axial)
         self._flat = self._ab.reshape(-1, order="F")
 
@@ -162,16 +162,47 @@ class Newmark:
         """The state at t1 > state.t with ``loads`` (evaluated at t1)."""
         dt = t1 - state.t
         c = 4.0 / (dt * dt)
-        self._assemble(dt, c, loads)
         q = (4.0 / dt) * state.v
-        rhs = self._constrain(self._right_hand_side(state, c, q, loads), loads)
-        _, y, info = dpbsv(self._ab, rhs, overwrite_ab=1, overwrite_b=1)
+        rhs = self._right_hand_side(state, c, q, loads)
+        if self.constant_matrix(loads):   # factored once per step size: solve only
+            y, info = dpbtrs(self._factor(t1, dt, c, loads), self._constrain(rhs, loads, False))
+        else:
+            self._assemble(dt, c, loads)
+            _, y, info = dpbsv(self._ab, self._constrain(rhs, loads), overwrite_ab=1,
+                               overwrite_b=1)
         self.solves += 1
         if info != 0:
-            raise SolverError(f"t = {t1 * 1e3:.6f} ms: the step matrix is not positive definite "
-                              f"(LAPACK dpbsv info = {info}): the compression exceeds what the "
-                              "arrow can carry at this step size")
+            self._not_definite(t1, info)
         return self._new_state(state, t1, dt, c, q, y, loads)
+
+    @staticmethod
+    def constant_matrix(loads: Loads) -> bool:
+        """Whether the step matrix is 4/dt^2 M + K_b alone (with a hinged head's elimination),
+        the same for every step of one size: no bow force (E = 0 after t_l), no string, a free
+        nock and no spring contact (off or rigid, which only adds a right-hand side)."""
+        return (loads.bow_force == 0.0 and loads.string == 0.0 and loads.nock is None
+                and loads.contact != "spring")
+
+    def _factor(self, t1: float, dt: float, c: float, loads: Loads) -> np.ndarray:
+        """The banded Cholesky factor (LAPACK dpbtrf) of the constant step matrix for step dt,
+        kept per step size: the factor dpbsv would compute, so the same solution bit for bit."""
+        factor = self._factors.get(dt)
+        if factor is None:
+            if len(self._factors) == MAX_STEP_SIZES:
+                self._factors.clear()
+            self._assemble(dt, c, loads)
+            self._constrain(np.zeros(self.grid.n + 1), loads)
+            factor, info = dpbtrf(self._ab)
+            if info != 0:
+                self._not_definite(t1, info)
+            self._factors[dt] = factor
+        return factor
+
+    @staticmethod
+    def _not_definite(t1: float, info: int):
+        raise SolverError(f"t = {t1 * 1e3:.6f} ms: the step matrix is not positive definite "
+                          f"(LAPACK dpbsv info = {info}): the compression exceeds what the "
+                          "arrow can carry at this step size")
 
     def _assemble(self, dt: float, c: float, loads: Loads) -> None:
         """The step matrix 4/dt^2 M + K_b + E K_H1 + k_n e_0 e_0^T (+ k w w^T of a spring
@@ -206,9 +237,10 @@ class Newmark:
             rhs[k0:k0 + 4] += loads.force0 * w
         return rhs
 
-    def _constrain(self, rhs: np.ndarray, loads: Loads) -> np.ndarray:
-        """Eliminate a prescribed nock and a hinged head from the step matrix and ``rhs``; a
-        rigid button adds the second right-hand side w (module docstring)."""
+    def _constrain(self, rhs: np.ndarray, loads: Loads, matrix: bool = True) -> np.ndarray:
+        """Eliminate a prescribed nock and a hinged head from the step matrix (unless not
+        ``matrix``: a factored constant one has it) and ``rhs``; a rigid button adds the second
+        right-hand side w (module docstring)."""
         ab, flat, d = self._ab, self._flat, BANDS
         if loads.nock is not None:
             rhs[1:d + 1] -= flat[_ROW0] * loads.nock[0]
@@ -216,8 +248,9 @@ class Newmark:
             ab[d, 0] = 1.0
             rhs[0] = loads.nock[0]
         if loads.hinged:
-            ab[:d, -1] = 0.0
-            ab[d, -1] = 1.0
+            if matrix:
+                ab[:d, -1] = 0.0
+                ab[d, -1] = 1.0
             rhs[-1] = 0.0
         if loads.contact == "rigid":
             k0, w, _ = loads.point
