@@ -4,6 +4,7 @@ symmetry, boundary conditions, the comparison with Pękalski's modal solution, a
 import dataclasses
 import math
 import re
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -189,12 +190,16 @@ def test_prescribed_nock_path(standard):
 
 
 def _held_run(path, n=fd_model.arrow.DEFAULT_INTERVALS, dt=fd_model.arrow.DEFAULT_DT):
-    """The states of a run of the standard case with the given finger path, up to t_r."""
+    """A run of the standard case with the given finger path and its levels up to t_r: t, the
+    nock's velocity and acceleration, the fingers' reaction."""
     case = load_case("kooi1998-linear", {"release.finger_path": path})
     run = _Run(case, BeamGrid(case, n), dt, (MAX_GROWTH, MAX_SLOPE), None, None)
     run.march()
-    t_r = run.events.t_r
-    return case, run, [st for st in run.states if st.t <= t_r]
+    rec = run.records
+    held = rec.t[:rec.size] <= run.events.t_r
+    return case, run, SimpleNamespace(t=rec.t[:rec.size][held], v0=rec.v[:rec.size, 0][held],
+                                      a0=rec.nock_acceleration[:rec.size][held],
+                                      force=rec.finger_force[:rec.size][held])
 
 
 def _alternation(t, p):
@@ -211,9 +216,9 @@ def test_held_nock_moves_with_the_path(path):
     # 32930 m/s^2, and left the nock at t_r with 3.3 mm/s instead of 0 on the smooth path).
     case, _, held = _held_run(path)
     motion = ForwardMotion(case)
-    t = np.array([st.t for st in held])
+    t = held.t
     _, ydot, yddot = motion.nock_path(t[:-1])
-    v0, a0 = np.array([st.v[0] for st in held]), np.array([st.a[0] for st in held])
+    v0, a0 = held.v0, held.a0
     assert np.allclose(v0[:-1], ydot, rtol=1e-12, atol=1e-12 * np.abs(ydot).max())
     assert np.allclose(a0[:-1], yddot, rtol=1e-12, atol=1e-12 * np.abs(yddot).max())
     # at t_r the left limit: 0 on the smooth path, -y_r v(t_r)/s_r on the linear one
@@ -227,8 +232,7 @@ def test_finger_force_is_smooth():
     # by < 1 % of its peak from step to step (measured 0.79 N of 14.2 N at the worst step, median
     # 0.03 N; with the recurrence's acceleration it alternated by 13.7 N of 17.2 N)
     _, _, held = _held_run("smooth")
-    t = np.array([st.t for st in held])
-    force = np.array([st.finger_force for st in held])
+    t, force = held.t, held.force
     assert np.all(np.isfinite(force))
     assert _alternation(t, force).max() < 0.01 * np.abs(force).max() * 4
     assert np.median(_alternation(t, force)) < 1e-3 * np.abs(force).max() * 4
@@ -241,11 +245,11 @@ def test_work_of_the_fingers_against_its_quadrature():
     # resolution, and 3x-5x closer at half the step.
     gaps = []
     for dt in (1e-5, 5e-6):
-        case, run, held = _held_run("smooth", dt=dt)
-        t = np.array([st.t for st in held])
-        power = np.array([st.finger_force for st in held]) * np.array([st.v[0] for st in held])
+        _, run, held = _held_run("smooth", dt=dt)
+        t = held.t
+        power = held.force * held.v0
         quadrature = np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t))
-        work = run.result(0.0).energy["work_fingers"][len(held) - 1]
+        work = run.result(0.0).energy["work_fingers"][len(t) - 1]
         gaps.append(abs(work - quadrature))
     assert gaps[0] < 1e-3 * abs(work), (gaps, work)
     assert 3 < gaps[0] / gaps[1] < 5, gaps

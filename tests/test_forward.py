@@ -147,7 +147,7 @@ def test_finger_path_reaches_the_offset_and_its_rates_are_its_derivatives(shape)
     assert float(y) == pytest.approx(-0.00229, rel=1e-9)
     t = np.linspace(0.05, 0.95, 7) * t_r
     dt = 1e-9
-    y0, yd, ydd = motion.nock_path(t)
+    _, yd, ydd = motion.nock_path(t)
     yp, ydp, _ = motion.nock_path(t + dt)
     ym, ydm, _ = motion.nock_path(t - dt)
     # central differences, error O(dt^2 y''') far below these tolerances

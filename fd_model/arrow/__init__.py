@@ -34,4 +34,4 @@ Pękalski's beam with a true grip contact: ``fd_model.arrow.solve(case, initial=
 from fd_model.arrow.initial_states import grip_line_start
 from fd_model.arrow.solver import DEFAULT_DT, DEFAULT_INTERVALS, solve
 
-__all__ = ["solve", "grip_line_start", "DEFAULT_DT", "DEFAULT_INTERVALS"]
+__all__ = ["DEFAULT_DT", "DEFAULT_INTERVALS", "grip_line_start", "solve"]

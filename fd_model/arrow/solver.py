@@ -133,9 +133,12 @@ from bowarrow.errors import OptionError, SolverError
 from bowarrow.forward import ForwardMotion
 from bowarrow.resources import check_memory
 from bowarrow.result import Result, material_grid
-from bowarrow.validity import (MAX_GROWTH, excitation_amplitude, growth_failure_message,
-                               relative_to_rigid_motion)
-
+from bowarrow.validity import (
+    MAX_GROWTH,
+    excitation_amplitude,
+    growth_failure_message,
+    relative_to_rigid_motion,
+)
 from fd_model.arrow.discretization import BeamGrid
 from fd_model.arrow.newmark import Loads, Newmark, State
 
@@ -150,11 +153,55 @@ MAX_SLOPE = models.FD.options["max_slope"].default
 SWITCH_TIME_TOL = 1e-9
 SWITCH_VALUE_TOL = 1e-9
 
-#: Bytes kept per node and time step (the recorded states and their derivatives, the field).
-RECORD_BYTES = 80
+#: Peak bytes per node and time level: the records (y and ydot, 16) and the temporaries of the
+#: output's energy terms, with a margin.
+RECORD_BYTES = 64
 
 #: Switches allowed per time step before the contact is declared chattering.
 MAX_SWITCHES_PER_STEP = 4
+
+#: Time levels recorded between two growth checks (:meth:`_Run._check`, on the records).
+CHECK_EVERY = 64
+
+
+class Records:
+    """The run's output at every time level, in preallocated arrays (grown by doubling):
+    t [s], y and ydot [m, m/s] at the nodes, the contact force R [N], the nock's acceleration
+    [m/s^2] and the fingers' reaction [N], the contact branch applied; per step (level i - 1 to
+    i, row i - 1), E at its start and end [N] and the fingers' work over it [J]."""
+
+    def __init__(self, nodes: int, capacity: int):
+        self.size = 0
+        self.t = np.empty(capacity)
+        self.y = np.empty((capacity, nodes))
+        self.v = np.empty((capacity, nodes))
+        self.contact_force = np.empty(capacity)
+        self.nock_acceleration = np.empty(capacity)
+        self.finger_force = np.empty(capacity)
+        self.steps = np.empty((capacity, 3))
+        self.branches = []
+
+    def add(self, st: State, branch: Branch, step=None) -> None:
+        """Record state st with its branch, and the step that ended there, (E at its start, E
+        at its end, the fingers' work)."""
+        i = self.size
+        if i == len(self.t):
+            self._grow()
+        self.t[i], self.contact_force[i] = st.t, st.contact_force
+        self.y[i], self.v[i] = st.y, st.v
+        self.nock_acceleration[i], self.finger_force[i] = st.a[0], st.finger_force
+        if step is not None:
+            self.steps[i - 1] = step
+        self.branches.append(branch)
+        self.size = i + 1
+
+    def _grow(self):
+        for name in ("t", "y", "v", "contact_force", "nock_acceleration", "finger_force",
+                     "steps"):
+            old = getattr(self, name)
+            new = np.empty((2 * len(old), *old.shape[1:]))
+            new[:len(old)] = old
+            setattr(self, name, new)
 
 
 class Branch(NamedTuple):
@@ -295,10 +342,9 @@ class _Run:
                               "while the fingers hold the nock; not supported")
         self.counters = {"located_switches": 0, "switch_iterations": 0, "deferred_switches": 0}
         self.intervals = []
-        # records: the state at every time level, and for every step the bow force and the
-        # fingers' reaction at its start and end (the jump-aware works)
-        self.states, self.step_ends = [], []
-        self.level_branches = []   # the contact branch applied at each time level
+        # every time level (located switches add a few to the steps of dt)
+        self.records = Records(grid.n + 1, math.ceil(1.05 * self.t_end / dt) + 64)
+        self._checked = 0          # the levels checked by _check
 
     # -- loads -------------------------------------------------------------------------------
     def _segments(self):
@@ -459,21 +505,29 @@ class _Run:
         return compression, euler, (f"axial compression {compression:.4g} N at the nock (Euler "
                                     f"load pi^2 EI/l^2 = {euler:.4g} N)")
 
-    def _check(self, st):
-        """Every step: finite, and within the growth bound (stops a blow-up where it starts)."""
-        y = st.y
-        peak = np.abs(y).max()
-        if peak > self.limit and st.t > self.events.t_g:            # free: its own rigid motion
+    def _check(self):
+        """Every CHECK_EVERY levels and at the end (or a failure), on the levels recorded since
+        the last check: finite, and within the growth bound; the error names the first level
+        that is not (a blow-up is stopped where it starts)."""
+        rec, first = self.records, self._checked
+        self._checked = rec.size
+        peaks = np.abs(rec.y[first:rec.size]).max(axis=1)
+        for i in first + np.flatnonzero(~(peaks <= self.limit)):
+            self._check_level(rec.t[i], rec.y[i], peaks[i - first])
+
+    def _check_level(self, t, y, peak):
+        """:meth:`_check` at one level, whose max|y| is ``peak``."""
+        if peak > self.limit and t > self.events.t_g:            # free: its own rigid motion
             peak = float(np.abs(relative_to_rigid_motion(self.grid.x, y)).max())
         if peak <= self.limit:
             return
-        x, when = self.grid.x, f"t = {st.t * 1e3:.6f} ms"
+        x, when = self.grid.x, f"t = {t * 1e3:.6f} ms"
         if not math.isfinite(peak):
             where = float(x[np.argmax(~np.isfinite(y))])
             raise SolverError(f"{when}: deflection not finite at x = {where:.4g} m: the run diverged")
-        compression, euler, _ = self._compression(st.t)
+        compression, euler, _ = self._compression(t)
         raise SolverError(growth_failure_message(
-            "FD", st.t, peak / self.scale, self.scale, compression, euler,
+            "FD", t, peak / self.scale, self.scale, compression, euler,
             max_growth=self.max_growth, where=float(x[np.argmax(np.abs(y))])))
 
     def _check_slopes(self, t, y):
@@ -493,7 +547,17 @@ class _Run:
             f"(amplitude {self.scale:.4g} m" + (f", {load})" if compression > 0 else ")"))
 
     def march(self):
-        """Step the run from t = 0 to its end, segment by segment (module docstring)."""
+        """Step the run from t = 0 to its end, segment by segment (module docstring); a failure
+        of a step is reported after the growth check of the levels before it (a blow-up's
+        first sign)."""
+        try:
+            self._march()
+        except SolverError:
+            self._check()
+            raise
+        self._check()
+
+    def _march(self):
         st = self._initial_state()
         self.scale = self._excitation(st)
         self.limit = self.max_growth * self.scale if self.scale > 0 else math.inf
@@ -512,13 +576,12 @@ class _Run:
             st_loads = self._loads_at(st.t, b, self.chain[i])  # the loads at st.t
             st = self.stepper.acceleration(st, st_loads)
             if first:
-                self.states.append(st)
-                self.level_branches.append(self.chain[i])
+                self.records.add(st, self.chain[i])
                 first = False
             for t1, step_inputs in zip(times, inputs):
                 st, st_loads, i = self._advance(st, st_loads, i, t1, step_inputs, b, allowed)
         if i > 0:
-            self.intervals[-1][1] = self.states[-1].t
+            self.intervals[-1][1] = float(self.records.t[self.records.size - 1])
 
     def _step_inputs(self, times, b):
         """Per step of the segment ending at b, the step's end values as Python floats:
@@ -602,27 +665,26 @@ class _Run:
     def _accept(self, st, st_loads, new, loads, branch):
         """Record the step from st to new, with the loads at their times and the contact
         branch of the loads at new."""
-        self._check(new)
         fingers = 0.0
         if loads.nock is not None:
             m0 = self.grid.mass[0]
             q0, q1 = st.finger_force - m0 * st.a[0], new.finger_force - m0 * new.a[0]
             fingers = (0.5 * m0 * (new.v[0] ** 2 - st.v[0] ** 2)
                        + 0.5 * (q0 + q1) * (new.y[0] - st.y[0]))
-        self.step_ends.append((st_loads.bow_force, loads.bow_force, fingers))
-        self.states.append(new)
-        self.level_branches.append(branch)
+        self.records.add(new, branch, (st_loads.bow_force, loads.bow_force, fingers))
+        if self.records.size - self._checked >= CHECK_EVERY:
+            self._check()
 
     # -- output ------------------------------------------------------------------------------
     def result(self, wall):
-        case, g = self.case, self.grid
-        t = np.array([st.t for st in self.states])
-        y, v = np.array([st.y for st in self.states]), np.array([st.v for st in self.states])
+        case, g, rec = self.case, self.grid, self.records
+        m = rec.size
+        t, y, v = rec.t[:m], rec.y[:m], rec.v[:m]
         self._check_slopes(t, y)
         s, speed, _ = self.motion.state(t)
         ev = self.events
         x_c = np.where(t <= ev.t_g, case.bow.draw_length - s, np.nan)
-        r = np.array([st.contact_force for st in self.states])
+        r = rec.contact_force[:m]
         series = {"t": t, "s": s, "v": speed, "v_cm": speed, "E": self.motion.force(t),
                   "y_nock": y[:, 0],
                   "y_head": y[:, -1], "R": r, "x_contact": x_c}
@@ -637,7 +699,7 @@ class _Run:
                   "t_f": intervals[-1][1] if intervals else None,
                   "contact_intervals": intervals,
                   "contact_peak_force": peaks}
-        counters = {"steps": len(self.step_ends), **self.counters, "solves": self.stepper.solves}
+        counters = {"steps": m - 1, **self.counters, "solves": self.stepper.solves}
         peak = int(np.argmax(np.abs(r))) if len(r) else 0
         message = (f"reached t = {t[-1] * 1e3:.4f} ms in {counters['steps']} steps; "
                    f"{len(intervals)} contact interval(s); peak |R| = {abs(r[peak]):.4g} N")
@@ -668,7 +730,7 @@ class _Run:
     def _energy(self, t, y, v, s, speed, r):
         case, g = self.case, self.grid
         ev = self.events
-        ends = np.array(self.step_ends).reshape(-1, 3)
+        ends = self.records.steps[:len(t) - 1]
         e_pairs, d_fingers = ends[:, :2], ends[:, 2]
         dy = np.diff(y, axis=0)
         kh = g.axial_force_per_e(y)
@@ -689,10 +751,10 @@ class _Run:
         string = 0.5 * self.kn * np.where(t <= ev.t_l, y[:, 0], np.interp(ev.t_l, t, y[:, 0])) ** 2
         button = np.zeros_like(t)
         if self.model in ("unilateral", "bilateral"):
-            stiffness = np.array([br.stiffness for br in self.level_branches])
+            stiffness = np.array([br.stiffness for br in self.records.branches])
             sprung = stiffness > 0
             button[sprung] = r[sprung] ** 2 / (2 * stiffness[sprung])
-            button += np.array([br.energy0 for br in self.level_branches])
+            button += np.array([br.energy0 for br in self.records.branches])
             at_g = np.flatnonzero(t == ev.t_g)   # frozen at t_g: the button keeps it
             button[t > ev.t_g] = button[at_g[0]] if len(at_g) else 0.0
         zero = np.zeros(1)
