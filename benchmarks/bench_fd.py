@@ -8,15 +8,18 @@ a fraction of its peak) and the peak |R|. The observed order is not assumed to b
 from the three finest runs, p = log2(|q_3 - q_2| / |q_2 - q_1|) (q_1 the finest; the nock path in
 the max norm), printed, and the extrapolation is q_ext = q_1 + (q_1 - q_2)/(2^p - 1).
 
-Then the per-step cost at the default resolution against one banded solve of the same size
-(issue 3: at most 3x): the time loop's seconds (setup and output excluded) per banded solve
-(location trials included) and per time step, over the seconds of one LAPACK dpbsv call (banded
-Cholesky factorization and solve, N + 1 unknowns, three super-diagonals, which every step calls
-at least once), measured in this process, interleaved, best of ``--repeat`` (the machine is
-shared: the best is the least disturbed); scipy.linalg.solveh_banded, the usual way to call it,
-for comparison.
+Then the per-step cost at the default resolution against one banded solve of the same size: the
+time loop's seconds (setup and output excluded) per banded solve (location trials included) and
+per time step, over the seconds of one LAPACK dpbtrs call (the back-substitution with a factor
+already computed; issue 16: at most 1.5x) and of one dpbsv call (banded Cholesky factorization
+and solve, N + 1 unknowns, three super-diagonals, which a step with a changing matrix calls),
+measured in this process, interleaved, best of ``--repeat`` (the machine is shared: the best is
+the least disturbed); scipy.linalg.solveh_banded, the usual way to call it, for comparison. The
+share of solve() outside the loop (the grid, the Result), and the tabulated forward motion of
+kooi1998-modern (built, and from the process's cache). Last, these figures as a table against
+issue 16's "now" column.
 
-    /tmp/venv/bin/python benchmarks/bench_fd.py [--finest 1024] [--repeat 10] [--quick]
+    /work/main/.venv/bin/python benchmarks/bench_fd.py [--finest 1024] [--repeat 10] [--quick]
 
 ``--quick``: finest N = 512, 3 rounds.
 """
@@ -29,10 +32,17 @@ import timeit
 
 import numpy as np
 from scipy.linalg import solveh_banded
-from scipy.linalg.lapack import dpbsv
+from scipy.linalg.lapack import dpbsv, dpbtrf, dpbtrs
+
+if __name__ == "__main__":   # measure the worktree this script lives in, not an installed copy
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import fd_model.arrow
 from bowarrow.case_file import load_case
+from bowarrow.forward import ForwardMotion, table_motion
 from fd_model.arrow.discretization import BeamGrid
 
 STEP_PER_INTERVAL = 1.28e-3  # dt * N [s]: dt = 1e-5 s at N = 128
@@ -58,22 +68,43 @@ def solve_timed(case, n):
 
 
 def per_step_cost(case, n, dt, repeat):
-    """Seconds of the time loop per banded solve and per time step, of one dpbsv call and of one
-    solveh_banded call on the step matrix K_b + 4/dt^2 M, each the best of ``repeat``
-    interleaved rounds; and the solves and steps of a run."""
+    """Best of ``repeat`` interleaved rounds: seconds of the time loop per banded solve and per
+    time step, of one dpbtrs, dpbsv and solveh_banded call on the step matrix K_b + 4/dt^2 M, and
+    the share of solve() outside the loop; and the solves and steps of a run."""
     grid = BeamGrid(case, n)
-    ab = grid.bending_band.copy()
+    ab = np.asfortranarray(grid.bending_band.copy())
     ab[-1] += 4 / dt**2 * grid.mass
+    factor, _ = dpbtrf(ab)
     b = np.ones(n + 1)
-    loop, per_step, lapack, scipy_call = [], [], [], []
+    rounds = {k: [] for k in ("solve", "step", "dpbtrs", "dpbsv", "solveh_banded", "outside")}
     for _ in range(repeat):
-        counters = fd_model.arrow.solve(case, n, dt).counters
-        loop.append(counters["loop_seconds"] / counters["solves"])
-        per_step.append(counters["loop_seconds"] / counters["steps"])
-        lapack.append(timeit.timeit(lambda: dpbsv(ab, b), number=1000) / 1000)
-        scipy_call.append(timeit.timeit(lambda: solveh_banded(ab, b), number=1000) / 1000)
-    return (min(loop), min(per_step), min(lapack), min(scipy_call), counters["solves"],
-            counters["steps"])
+        result = fd_model.arrow.solve(case, n, dt)
+        counters = result.counters
+        rounds["solve"].append(counters["loop_seconds"] / counters["solves"])
+        rounds["step"].append(counters["loop_seconds"] / counters["steps"])
+        rounds["outside"].append(1 - counters["loop_seconds"] / result.wall_time)
+        rounds["dpbtrs"].append(timeit.timeit(lambda: dpbtrs(factor, b), number=1000) / 1000)
+        rounds["dpbsv"].append(timeit.timeit(lambda: dpbsv(ab, b), number=1000) / 1000)
+        rounds["solveh_banded"].append(timeit.timeit(lambda: solveh_banded(ab, b),
+                                                     number=1000) / 1000)
+    best = {k: min(v) for k, v in rounds.items()}
+    return best, counters["solves"], counters["steps"]
+
+
+def forward_motion_cost(repeat):
+    """CPU seconds of ForwardMotion(kooi1998-modern): built (the cache cleared), best of
+    ``repeat``, and from the cache."""
+    case = load_case("kooi1998-modern")
+    built, cached = [], []
+    for _ in range(repeat):
+        table_motion.cache_clear()
+        start = time.process_time()
+        ForwardMotion(case)
+        built.append(time.process_time() - start)
+        start = time.process_time()
+        ForwardMotion(case)
+        cached.append(time.process_time() - start)
+    return min(built), min(cached)
 
 
 def observed_order(coarse, mid, fine):
@@ -117,14 +148,24 @@ def main():
               f"{np.abs(s['nock'] - ref['nock']).max() / peak:14.2e} "
               f"{abs(s['R_peak'] - ref['R_peak']):10.2e}")
     n, dt = fd_model.arrow.DEFAULT_INTERVALS, fd_model.arrow.DEFAULT_DT
-    solve, step, lapack, scipy_call, solves, steps = per_step_cost(case, n, dt, args.repeat)
+    best, solves, steps = per_step_cost(case, n, dt, args.repeat)
     print(f"per-step cost, default N = {n}, dt = {dt * 1e6:g} us (best of {args.repeat}; "
           f"{steps} steps, {solves} banded solves with the location trials):")
-    print(f"  time loop        {solve * 1e6:6.1f} us per banded solve, {step * 1e6:6.1f} us per step")
-    print(f"  dpbsv            {lapack * 1e6:6.1f} us per call, N + 1 = {n + 1}, 3 super-diagonals")
-    print(f"  solveh_banded    {scipy_call * 1e6:6.1f} us per call")
-    print(f"  ratio loop / dpbsv: per solve {solve / lapack:.2f}, per step {step / lapack:.2f} "
-          f"(issue 3: at most 3); per step / solveh_banded = {step / scipy_call:.2f}")
+    print(f"  time loop        {best['solve'] * 1e6:6.1f} us per banded solve, "
+          f"{best['step'] * 1e6:6.1f} us per step")
+    for name in ("dpbtrs", "dpbsv", "solveh_banded"):
+        print(f"  {name:<16s} {best[name] * 1e6:6.1f} us per call, N + 1 = {n + 1}, "
+              "3 super-diagonals")
+    built, cached = forward_motion_cost(args.repeat)
+    print(f"  outside the loop (grid, Result): {best['outside'] * 100:.0f} % of solve()")
+    print(f"  forward motion of kooi1998-modern: {built:.4f} s CPU built, {cached * 1e3:.2f} ms "
+          "cached")
+    print("\n| what | issue 16 'now' | measured |\n|---|---|---|")
+    print(f"| FD loop per step / one dpbtrs (target <= 1.5) | - | {best['step'] / best['dpbtrs']:.1f} |")
+    print(f"| FD loop per step / one dpbsv | 3.0-3.3 | {best['step'] / best['dpbsv']:.2f} |")
+    print(f"| FD solve() outside the loop | 24 % (the Result) | {best['outside'] * 100:.0f} % |")
+    print(f"| tabulated forward motion, kooi1998-modern | 0.8-1.1 s CPU | {built:.3f} s "
+          f"({cached * 1e3:.2f} ms cached) |")
 
 
 if __name__ == "__main__":
