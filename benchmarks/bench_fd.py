@@ -27,6 +27,7 @@ issue 16's "now" column.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import time
 import timeit
 
@@ -67,10 +68,11 @@ def solve_timed(case, n):
     return result, time.perf_counter() - start
 
 
-def per_step_cost(case, n, dt, repeat):
-    """Best of ``repeat`` interleaved rounds: seconds of the time loop per banded solve and per
-    time step, of one dpbtrs, dpbsv and solveh_banded call on the step matrix K_b + 4/dt^2 M, and
-    the share of solve() outside the loop; and the solves and steps of a run."""
+def per_step_cost(case, n, dt, repeat, compiled):
+    """Best of ``repeat`` interleaved rounds: seconds of the time loop (the Python step, or the
+    compiled march if ``compiled``) per banded solve and per time step, of one dpbtrs, dpbsv and
+    solveh_banded call on the step matrix K_b + 4/dt^2 M, and the share of solve() outside the
+    loop; and the solves and steps of a run."""
     grid = BeamGrid(case, n)
     ab = np.asfortranarray(grid.bending_band.copy())
     ab[-1] += 4 / dt**2 * grid.mass
@@ -78,7 +80,7 @@ def per_step_cost(case, n, dt, repeat):
     b = np.ones(n + 1)
     rounds = {k: [] for k in ("solve", "step", "dpbtrs", "dpbsv", "solveh_banded", "outside")}
     for _ in range(repeat):
-        result = fd_model.arrow.solve(case, n, dt)
+        result = fd_model.arrow.solve(case, n, dt, compiled=compiled)
         counters = result.counters
         rounds["solve"].append(counters["loop_seconds"] / counters["solves"])
         rounds["step"].append(counters["loop_seconds"] / counters["steps"])
@@ -147,23 +149,35 @@ def main():
               f"{abs(s['on'] - ref['on']) * 1e3:12.2e} {abs(s['off'] - ref['off']) * 1e3:13.2e} "
               f"{np.abs(s['nock'] - ref['nock']).max() / peak:14.2e} "
               f"{abs(s['R_peak'] - ref['R_peak']):10.2e}")
-    n, dt = fd_model.arrow.DEFAULT_INTERVALS, fd_model.arrow.DEFAULT_DT
-    best, solves, steps = per_step_cost(case, n, dt, args.repeat)
-    print(f"per-step cost, default N = {n}, dt = {dt * 1e6:g} us (best of {args.repeat}; "
-          f"{steps} steps, {solves} banded solves with the location trials):")
-    print(f"  time loop        {best['solve'] * 1e6:6.1f} us per banded solve, "
-          f"{best['step'] * 1e6:6.1f} us per step")
-    for name in ("dpbtrs", "dpbsv", "solveh_banded"):
-        print(f"  {name:<16s} {best[name] * 1e6:6.1f} us per call, N + 1 = {n + 1}, "
-              "3 super-diagonals")
+    paths = [False] + ([True] if importlib.util.find_spec("numba") else [])
+    if True in paths:
+        fd_model.arrow.solve(case, 16, 1e-4, compiled=True)     # load (or compile) it once
+    table = []
+    for n, repeat in ((fd_model.arrow.DEFAULT_INTERVALS, args.repeat), (1024, 2)):
+        dt = STEP_PER_INTERVAL / n
+        for compiled in paths:
+            best, solves, steps = per_step_cost(case, n, dt, repeat, compiled)
+            label = "compiled march" if compiled else "Python step"
+            print(f"per-step cost, N = {n}, dt = {dt * 1e6:g} us, {label} (best of {repeat}; "
+                  f"{steps} steps, {solves} banded solves with the location trials):")
+            print(f"  time loop        {best['solve'] * 1e6:6.1f} us per banded solve, "
+                  f"{best['step'] * 1e6:6.1f} us per step; outside the loop (grid, Result) "
+                  f"{best['outside'] * 100:.0f} % of solve()")
+            for name in ("dpbtrs", "dpbsv", "solveh_banded"):
+                print(f"  {name:<16s} {best[name] * 1e6:6.1f} us per call, N + 1 = {n + 1}, "
+                      "3 super-diagonals")
+            table.append((n, label, best))
     built, cached = forward_motion_cost(args.repeat)
-    print(f"  outside the loop (grid, Result): {best['outside'] * 100:.0f} % of solve()")
-    print(f"  forward motion of kooi1998-modern: {built:.4f} s CPU built, {cached * 1e3:.2f} ms "
+    print(f"forward motion of kooi1998-modern: {built:.4f} s CPU built, {cached * 1e3:.2f} ms "
           "cached")
     print("\n| what | issue 16 'now' | measured |\n|---|---|---|")
-    print(f"| FD loop per step / one dpbtrs (target <= 1.5) | - | {best['step'] / best['dpbtrs']:.1f} |")
-    print(f"| FD loop per step / one dpbsv | 3.0-3.3 | {best['step'] / best['dpbsv']:.2f} |")
-    print(f"| FD solve() outside the loop | 24 % (the Result) | {best['outside'] * 100:.0f} % |")
+    for n, label, best in table:
+        now = "3.0-3.3 x dpbsv" if n == fd_model.arrow.DEFAULT_INTERVALS and "Python" in label else "-"
+        print(f"| FD loop per step, N = {n}, {label}: / one dpbtrs (target <= 1.5), / one dpbsv "
+              f"| {now} | {best['step'] / best['dpbtrs']:.2f}, {best['step'] / best['dpbsv']:.2f} |")
+    for n, label, best in table[:len(paths)]:
+        print(f"| FD solve() outside the loop, {label} | 24 % (the Result) | "
+              f"{best['outside'] * 100:.0f} % |")
     print(f"| tabulated forward motion, kooi1998-modern | 0.8-1.1 s CPU | {built:.3f} s "
           f"({cached * 1e3:.2f} ms cached) |")
 

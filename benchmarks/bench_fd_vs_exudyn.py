@@ -21,6 +21,7 @@ The finest Exudyn level (128 elements at 1.25 us) takes a minute or more.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import itertools
 import math
 import time
@@ -48,8 +49,9 @@ REPEAT_BELOW = 1.0
 
 def solve_level(model, case, space, repeat):
     """(best CPU time [s], result) of one level."""
-    if model == "fd":
-        run = lambda: fd_model.arrow.solve(case, space, FD_STEP_PER_INTERVAL / space)
+    if model.startswith("fd"):
+        run = lambda: fd_model.arrow.solve(case, space, FD_STEP_PER_INTERVAL / space,
+                                           compiled=model == "fd-compiled")
     else:
         run = lambda: multibody.arrow.solve(case, n_elements=space,
                                             step=EXUDYN_STEP_PER_ELEMENT / space)
@@ -122,23 +124,29 @@ def main():
     case = load_case("kooi1998-linear")
     targets = [float(x) for x in args.targets.split(",")]
     print("kooi1998-linear; levels (space, step, steps, CPU of solve()):")
-    fd_pts, fd_rows = sequence("fd", case, args.fd_finest, 32, args.repeat)
+    fds = ["fd"] + (["fd-compiled"] if importlib.util.find_spec("numba") else [])
+    if "fd-compiled" in fds:
+        fd_model.arrow.solve(case, 16, 1e-4, compiled=True)    # load (or compile) it once
+    fd = {name: sequence(name, case, args.fd_finest, 32, args.repeat) for name in fds}
     exu_pts, exu_rows = sequence("exudyn", case, args.exudyn_finest, 8, args.repeat)
     print("\nnock-path RMS error against the model's own Richardson reference (fraction of the "
           "reference's RMS):")
     print("| model | space | error | CPU [s] |\n|---|---|---|---|")
-    for model, rows in (("fd", fd_rows), ("exudyn", exu_rows)):
+    for model, rows in [*((name, rows) for name, (_, rows) in fd.items()), ("exudyn", exu_rows)]:
         for space, err, cpu in rows:
             print(f"| {model} | {space} | {err:.3e} | {cpu:.3f} |")
-    print("\n| accuracy | FD CPU [s] | Exudyn CPU [s] | FD / Exudyn | issue 16 'now' |")
-    print("|---|---|---|---|---|")
+    print("\n| accuracy | FD path | FD CPU [s] | Exudyn CPU [s] | FD / Exudyn | issue 16 'now' "
+          "(target 0.1) |")
+    print("|---|---|---|---|---|---|")
     now = {1e-3: "0.30", 1e-4: "0.57"}
     for target in targets:
-        fd, fd_x = cost_at(target, fd_pts)
         exu, exu_x = cost_at(target, exu_pts)
-        mark = " (extrapolated)" if fd_x or exu_x else ""
-        print(f"| {target:.0e} | {fd:.4f}{' *' if fd_x else ''} | {exu:.3f}{' *' if exu_x else ''} | "
-              f"{fd / exu:.3f}{mark} | {now.get(target, '-')} |")
+        for name, (pts, _) in fd.items():
+            cost, fd_x = cost_at(target, pts)
+            mark = " (extrapolated)" if fd_x or exu_x else ""
+            print(f"| {target:.0e} | {name} | {cost:.4f}{' *' if fd_x else ''} | "
+                  f"{exu:.3f}{' *' if exu_x else ''} | {cost / exu:.3f}{mark} | "
+                  f"{now.get(target, '-')} |")
     print("* extrapolated beyond the levels run")
 
 

@@ -132,6 +132,14 @@ class Loads(NamedTuple):
     force0: float = 0.0
 
 
+def not_definite(t1: float, info: int) -> SolverError:
+    """The error of a step matrix that is not positive definite at t1 [s] (info: the order of
+    the leading minor that is not, as LAPACK's dpbsv reports it)."""
+    return SolverError(f"t = {t1 * 1e3:.6f} ms: the step matrix is not positive definite "
+                       f"(LAPACK dpbsv info = {info}): the compression exceeds what the "
+                       "arrow can carry at this step size")
+
+
 class Newmark:
     """The trapezoidal step for one grid.
 
@@ -172,7 +180,7 @@ class Newmark:
                                overwrite_b=1)
         self.solves += 1
         if info != 0:
-            self._not_definite(t1, info)
+            raise not_definite(t1, info)
         return self._new_state(state, t1, dt, c, q, y, loads)
 
     @staticmethod
@@ -194,15 +202,9 @@ class Newmark:
             self._constrain(np.zeros(self.grid.n + 1), loads)
             factor, info = dpbtrf(self._ab)
             if info != 0:
-                self._not_definite(t1, info)
+                raise not_definite(t1, info)
             self._factors[dt] = factor
         return factor
-
-    @staticmethod
-    def _not_definite(t1: float, info: int):
-        raise SolverError(f"t = {t1 * 1e3:.6f} ms: the step matrix is not positive definite "
-                          f"(LAPACK dpbsv info = {info}): the compression exceeds what the "
-                          "arrow can carry at this step size")
 
     def _assemble(self, dt: float, c: float, loads: Loads) -> None:
         """The step matrix 4/dt^2 M + K_b + E K_H1 + k_n e_0 e_0^T (+ k w w^T of a spring

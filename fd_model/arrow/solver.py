@@ -121,6 +121,7 @@ Failure
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import time
 from typing import NamedTuple
@@ -140,7 +141,7 @@ from bowarrow.validity import (
     relative_to_rigid_motion,
 )
 from fd_model.arrow.discretization import BeamGrid
-from fd_model.arrow.newmark import Loads, Newmark, State
+from fd_model.arrow.newmark import Loads, Newmark, State, not_definite
 
 #: Default grid intervals N, time step [s] and bound on max|y'| (beyond it the small-slope model
 #: is meaningless): the registry's (:data:`bowarrow.models.FD`).
@@ -162,6 +163,9 @@ MAX_SWITCHES_PER_STEP = 4
 
 #: Time levels recorded between two growth checks (:meth:`_Run._check`, on the records).
 CHECK_EVERY = 64
+
+#: Steps from which a run takes the compiled march by default (``compiled`` of :func:`solve`).
+COMPILED_MIN_STEPS = 4000
 
 
 class Records:
@@ -194,6 +198,11 @@ class Records:
             self.steps[i - 1] = step
         self.branches.append(branch)
         self.size = i + 1
+
+    def reserve(self, levels: int) -> None:
+        """Room for ``levels`` more levels."""
+        while self.size + levels > len(self.t):
+            self._grow()
 
     def _grow(self):
         for name in ("t", "y", "v", "contact_force", "nock_acceleration", "finger_force",
@@ -258,7 +267,7 @@ def contact_branches(grip: Grip) -> list[Branch]:
 
 def solve(case: Case, n_intervals: int = DEFAULT_INTERVALS, dt: float = DEFAULT_DT, *,
           max_growth: float = MAX_GROWTH, max_slope: float = MAX_SLOPE, source=None,
-          initial=None) -> Result:
+          initial=None, compiled: bool | None = None) -> Result:
     """Solve the transverse motion of the arrow by finite differences.
 
     Parameters
@@ -284,6 +293,13 @@ def solve(case: Case, n_intervals: int = DEFAULT_INTERVALS, dt: float = DEFAULT_
         (:meth:`bowarrow.case.Case.initial_deflection`, at rest); its ``description``, if it has
         one, is recorded in ``settings['initial']`` (e.g.
         :func:`fd_model.arrow.initial_states.grip_line_start`).
+    compiled : bool or None
+        Take the stretches of steps without a contact switch in the compiled march
+        (:mod:`fd_model.arrow.compiled`, numba, the ``fast`` extra; the same results to
+        rounding): True, False, or None (default): if numba is installed and the run has at
+        least COMPILED_MIN_STEPS steps (importing numba and loading the compiled march cost
+        about what it saves on a shorter run). Not with a ``source`` (the Python step takes
+        the run) nor for a rigid contact's steps.
 
     Returns
     -------
@@ -308,18 +324,37 @@ def solve(case: Case, n_intervals: int = DEFAULT_INTERVALS, dt: float = DEFAULT_
         if not (isinstance(bound, (int, float)) and 0 < bound < math.inf):
             raise OptionError(f"{name} = {bound!r}: must be a positive number")
     start = time.perf_counter()
-    run = _Run(case, BeamGrid(case, n_intervals), float(dt), (max_growth, max_slope), source,
-               initial)
+    grid = BeamGrid(case, n_intervals)
+    run = _Run(case, grid, float(dt), (max_growth, max_slope), source, initial,
+               compiled_march(compiled, case, float(dt), source))
     loop = time.perf_counter()
     run.march()
     run.counters["loop_seconds"] = time.perf_counter() - loop
     return run.result(time.perf_counter() - start)
 
 
+def compiled_march(choice, case: Case, dt: float, source):
+    """The module :mod:`fd_model.arrow.compiled` if the run takes it (``compiled`` of
+    :func:`solve`), else None."""
+    if choice not in (None, True, False):
+        raise OptionError(f"compiled = {choice!r}: must be True, False or None (where it pays)")
+    if choice is False or source is not None:
+        return None
+    if choice is None and not (ForwardMotion(case).end_time / dt >= COMPILED_MIN_STEPS
+                               and importlib.util.find_spec("numba") is not None):
+        return None
+    try:
+        from fd_model.arrow import compiled
+    except ImportError as err:
+        raise OptionError(f"compiled = True: {err}; install the fast extra "
+                          "(pip install 'archers-paradox[fast]')") from None
+    return compiled
+
+
 class _Run:
     """One run: the time loop and its records."""
 
-    def __init__(self, case, grid, dt, bounds, source, initial):
+    def __init__(self, case, grid, dt, bounds, source, initial, compiled=None):
         self.case, self.grid, self.dt = case, grid, dt
         self.motion = ForwardMotion(case)
         self.events = self.motion.events
@@ -333,6 +368,7 @@ class _Run:
         self.model = case.grip.contact
         self.kn = case.bow.string_stiffness
         self.stepper = Newmark(grid)
+        self.compiled = compiled
         self.chain = contact_branches(case.grip)
         self.finger = case.release.kind == "finger"
         self.hinged = case.model.head == "hinged"
@@ -578,15 +614,24 @@ class _Run:
             if first:
                 self.records.add(st, self.chain[i])
                 first = False
-            for t1, step_inputs in zip(times, inputs):
-                st, st_loads, i = self._advance(st, st_loads, i, t1, step_inputs, b, allowed)
+            j = 0
+            while j < len(times):
+                if self.compiled is not None and self.chain[i].kind != "rigid":
+                    j, st, st_loads = self._compiled_steps(st, st_loads, i, j, inputs, b,
+                                                           allowed)
+                    if j == len(times):
+                        break
+                st, st_loads, i = self._advance(st, st_loads, i, times[j], inputs[j], b,
+                                                allowed)
+                j += 1
         if i > 0:
             self.intervals[-1][1] = float(self.records.t[self.records.size - 1])
 
     def _step_inputs(self, times, b):
         """Per step of the segment ending at b, the step's end values as Python floats:
-        (E, the interpolation at x_gamma, the prescribed nock (y, ydot, yddot) or None, ds/dt)."""
-        e = self._bow_force(times, b).tolist()
+        (E, the interpolation at x_gamma, the prescribed nock (y, ydot, yddot) or None, ds/dt);
+        for the compiled march, the same as arrays (``self.arrays``: times, E, k0, w, nock)."""
+        e = self._bow_force(times, b)
         k0s, ws, dws = self.grid.points(self.motion.contact_point(times))
         points = list(zip(k0s.tolist(), ws, dws))
         speed = self.motion.v(times).tolist()
@@ -595,7 +640,41 @@ class _Run:
                     zip(self.motion.nock_path(times)[0].tolist(), times.tolist())]
         else:
             nock = [None] * len(times)
-        return list(zip(e, points, nock, speed))
+        if self.compiled is not None:
+            self.arrays = (times, e, k0s, ws,
+                           np.array(nock, dtype=float) if nock[0] is not None
+                           else np.zeros((len(times), 3)))
+        return list(zip(e.tolist(), points, nock, speed))
+
+    def _compiled_steps(self, st, st_loads, i, j, inputs, b, allowed):
+        """Steps j, j + 1, ... of the segment ending at b in branch i by the compiled march
+        (:func:`fd_model.arrow.compiled.march`), up to the segment's end or to the first step
+        that leaves the branch (which :meth:`_advance` then takes). Returns (the index of the
+        next step, the state reached, its loads)."""
+        branch, rec, g = self.chain[i], self.records, self.grid
+        times, e, k0s, ws, nock = self.arrays
+        rec.reserve(len(times) - j)
+        y, v, a = st.y.copy(), st.v.copy(), st.a.copy()
+        done, status, force, deflection, finger, info = self.compiled.march(
+            st.t, y, v, a, st.finger_force, times[j:], e[j:], k0s[j:], ws[j:], nock[j:],
+            self._held(b), self.kn if b <= self.events.t_l else 0.0, self.hinged, g.mass,
+            g.bending_band, g.axial_band, branch.stiffness, branch.force0,
+            branch.kind == "spring", allowed and self.model == "unilateral", self.sigma,
+            self.protrusion, branch.low, branch.high, st_loads.bow_force, rec.t, rec.y, rec.v,
+            rec.contact_force, rec.nock_acceleration, rec.finger_force, rec.steps, rec.size)
+        rec.size += done
+        rec.branches.extend([branch] * done)
+        self.stepper.solves += done
+        if rec.size - self._checked >= CHECK_EVERY:
+            self._check()
+        if status == self.compiled.NOT_DEFINITE:
+            raise not_definite(times[j + done], info)
+        if done:
+            last = j + done - 1
+            e_last, point, nock_last, speed = inputs[last]
+            st = State(float(times[last]), y, v, a, force, deflection, finger)
+            st_loads = self._loads(st.t, e_last, point, nock_last, b, branch, speed)
+        return j + done, st, st_loads
 
     def _initial_branch(self, st, i, allowed):
         """The contact branch at t = 0 from the initial state st (the unilateral button's by
