@@ -173,11 +173,12 @@ class BeamGrid:
 
     def bending_energy(self, y: np.ndarray) -> np.ndarray:
         """U_b = 1/2 EI h sum kappa_i^2 [J]."""
-        return 0.5 * self.ei * self.h * np.sum(self.curvature(y) ** 2, axis=-1)
+        kappa = self.curvature(y)
+        return 0.5 * self.ei * self.h * np.einsum("...i,...i->...", kappa, kappa)
 
     def kinetic_energy(self, v: np.ndarray) -> np.ndarray:
         """T = 1/2 sum M_i v_i^2 [J]."""
-        return 0.5 * np.sum(self.mass * v**2, axis=-1)
+        return 0.5 * np.einsum("...i,i,...i->...", v, self.mass, v)
 
     def axial_force_per_e(self, y: np.ndarray) -> np.ndarray:
         """K_H1 y [m/m = -]: the nodal forces of the axial term per newton of bow force, negated."""

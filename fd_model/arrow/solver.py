@@ -164,6 +164,9 @@ MAX_SWITCHES_PER_STEP = 4
 #: Time levels recorded between two growth checks (:meth:`_Run._check`, on the records).
 CHECK_EVERY = 64
 
+#: Time levels per block of the output's passes over the field (temporaries that stay small).
+BLOCK_LEVELS = 1024
+
 #: Steps from which a run takes the compiled march by default (``compiled`` of :func:`solve`).
 COMPILED_MIN_STEPS = 4000
 
@@ -570,7 +573,8 @@ class _Run:
         """Once, on the completed run (rows of y: time levels): max|y'| within max_slope, or the
         first time it is exceeded (a validity bound, not a stability one: nothing is gained by
         checking it every step)."""
-        slope = np.abs(np.diff(y, axis=1)).max(axis=1) / self.grid.h
+        slope = np.concatenate([np.abs(np.diff(y[a:a + BLOCK_LEVELS], axis=1)).max(axis=1)
+                                for a in range(0, len(y), BLOCK_LEVELS)]) / self.grid.h
         over = np.flatnonzero(slope > self.max_slope)
         if len(over) == 0:
             return
@@ -806,14 +810,27 @@ class _Run:
                                      "balance that can fail is the lateral one"},
             counters=counters, energy=energy, status=0, message=message, wall_time=wall)
 
+    def _axial_work(self, y, e_pairs):
+        """Per step, -1/2 (E_n K_H1 y_n + E_n+1 K_H1 y_n+1)^T (y_n+1 - y_n) [J] (module
+        docstring), on the steps up to the last with a bow force (0 after), by blocks of
+        levels (no temporaries of the whole field)."""
+        work = np.zeros(len(e_pairs))
+        forced = np.flatnonzero(e_pairs.any(axis=1))
+        end = forced[-1] + 1 if len(forced) else 0
+        for a in range(0, end, BLOCK_LEVELS):
+            b = min(a + BLOCK_LEVELS, end)
+            kh = self.grid.axial_force_per_e(y[a:b + 1])
+            dy = np.diff(y[a:b + 1], axis=0)
+            work[a:b] = -0.5 * (e_pairs[a:b, 0] * np.einsum("ij,ij->i", kh[:-1], dy)
+                                + e_pairs[a:b, 1] * np.einsum("ij,ij->i", kh[1:], dy))
+        return work
+
     def _energy(self, t, y, v, s, speed, r):
         case, g = self.case, self.grid
         ev = self.events
         ends = self.records.steps[:len(t) - 1]
         e_pairs, d_fingers = ends[:, :2], ends[:, 2]
-        dy = np.diff(y, axis=0)
-        kh = g.axial_force_per_e(y)
-        d_axial = -0.5 * np.sum((e_pairs[:, :1] * kh[:-1] + e_pairs[:, 1:] * kh[1:]) * dy, axis=1)
+        d_axial = self._axial_work(y, e_pairs)
         xg = case.bow.draw_length - s
         on_arrow = t <= ev.t_g
         k0, _, dw = g.points(xg)
@@ -839,7 +856,8 @@ class _Run:
         zero = np.zeros(1)
         return {"forward_kinetic": 0.5 * case.arrow.mass * speed**2,
                 "lateral_kinetic": g.kinetic_energy(v),
-                "bending": g.bending_energy(y),
+                "bending": np.concatenate([g.bending_energy(y[a:a + BLOCK_LEVELS])
+                                           for a in range(0, len(y), BLOCK_LEVELS)]),
                 "string_spring": string,
                 "button_spring": button,
                 "work_E": self.motion.work(s),
