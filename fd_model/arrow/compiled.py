@@ -165,6 +165,8 @@ def march(t, y, v, a, finger, times, e, k0s, ws, nock, held, string, hinged, mas
             work = (0.5 * m0 * (v[0] ** 2 - v0**2)
                     + 0.5 * ((finger - m0 * a0) + (new_finger - m0 * a[0])) * (y[0] - y0))
             finger = new_finger
+        else:
+            finger = 0.0
         row = start + j
         rec_t[row] = t1
         rec_r[row] = force

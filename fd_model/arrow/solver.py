@@ -372,6 +372,9 @@ class _Run:
         self.kn = case.bow.string_stiffness
         self.stepper = Newmark(grid)
         self.compiled = compiled
+        nodes = grid.n + 1   # the records of one compiled trial step (_step), not kept
+        self._scratch = (np.empty(2), np.empty((2, nodes)), np.empty((2, nodes)), np.empty(2),
+                         np.empty(2), np.empty(2), np.empty((2, 3)))
         self.chain = contact_branches(case.grip)
         self.finger = case.release.kind == "finger"
         self.hinged = case.model.head == "hinged"
@@ -492,7 +495,7 @@ class _Run:
             tau = hi - fhi * (hi - lo) / (fhi - flo)
             tau = min(max(tau, lo + 1e-3 * (hi - lo)), hi)
             loads = self._loads_at(tau, b, branch)
-            trial = self.stepper.step(st, tau, loads)
+            trial = self._step(st, tau, loads)
             f = self._violation(trial, crossing)
             if f > 0:
                 hi, fhi, hi_trial, fhi_exact = tau, f, (trial, loads), f
@@ -650,6 +653,27 @@ class _Run:
                            else np.zeros((len(times), 3)))
         return list(zip(e.tolist(), points, nock, speed))
 
+    def _step(self, st, t1, loads):
+        """One trapezoidal step from st to t1 with ``loads``: the compiled march's for one step
+        where it is taken, else :meth:`fd_model.arrow.newmark.Newmark.step`."""
+        if self.compiled is None or loads.contact == "rigid":
+            return self.stepper.step(st, t1, loads)
+        k0, w, _ = loads.point
+        y, v, a = st.y.copy(), st.v.copy(), st.a.copy()
+        held = loads.nock is not None
+        nock = np.array([loads.nock if held else (0.0, 0.0, 0.0)])
+        g, scratch = self.grid, self._scratch
+        _, status, force, deflection, finger, info = self.compiled.march(
+            st.t, y, v, a, st.finger_force, np.array([t1]), np.array([loads.bow_force]),
+            np.array([k0]), w[None, :], nock, held, loads.string, loads.hinged, g.mass,
+            g.bending_band, g.axial_band, loads.stiffness, loads.force0,
+            loads.contact == "spring", False, 0.0, 0.0, -math.inf, math.inf, loads.bow_force,
+            *scratch, 1)
+        self.stepper.solves += 1
+        if status == self.compiled.NOT_DEFINITE:
+            raise not_definite(t1, info)
+        return State(t1, y, v, a, force, deflection, finger)
+
     def _compiled_steps(self, st, st_loads, i, j, inputs, b, allowed):
         """Steps j, j + 1, ... of the segment ending at b in branch i by the compiled march
         (:func:`fd_model.arrow.compiled.march`), up to the segment's end or to the first step
@@ -711,7 +735,7 @@ class _Run:
         switches = 0
         while True:
             loads = self._loads(t1, e, point, nock, b, self.chain[i], speed)
-            trial = self.stepper.step(st, t1, loads)
+            trial = self._step(st, t1, loads)
             crossing = self._crossing(self.chain[i], trial) if located else None
             if crossing is None or crossing[1] == just_crossed:
                 if crossing is not None:   # straight back: no chatter
