@@ -8,9 +8,10 @@ a fraction of its peak) and the peak |R|. The observed order is not assumed to b
 from the three finest runs, p = log2(|q_3 - q_2| / |q_2 - q_1|) (q_1 the finest; the nock path in
 the max norm), printed, and the extrapolation is q_ext = q_1 + (q_1 - q_2)/(2^p - 1).
 
-Then the per-step cost at the default resolution against one banded solve of the same size: the
-time loop's seconds (setup and output excluded) per banded solve (location trials included) and
-per time step, over the seconds of one LAPACK dpbtrs call (the back-substitution with a factor
+Then the per-step cost at the default resolution and at N = 1024, for the Python step and (with
+numba installed) the compiled march, against one banded solve of the same size: the time loop's
+seconds (setup and output excluded) per banded solve (location trials included) and per time
+step, over the seconds of one LAPACK dpbtrs call (the back-substitution with a factor
 already computed; issue 16: at most 1.5x) and of one dpbsv call (banded Cholesky factorization
 and solve, N + 1 unknowns, three super-diagonals, which a step with a changing matrix calls),
 measured in this process, interleaved, best of ``--repeat`` (the machine is shared: the best is
@@ -149,16 +150,22 @@ def main():
               f"{abs(s['on'] - ref['on']) * 1e3:12.2e} {abs(s['off'] - ref['off']) * 1e3:13.2e} "
               f"{np.abs(s['nock'] - ref['nock']).max() / peak:14.2e} "
               f"{abs(s['R_peak'] - ref['R_peak']):10.2e}")
+    print_costs(case, args.repeat)
+
+
+def print_costs(case, repeat):
+    """The per-step costs of both paths at the default N and at N = 1024, the tabulated
+    forward motion, and the table against issue 16's figures."""
     paths = [False] + ([True] if importlib.util.find_spec("numba") else [])
     if True in paths:
         fd_model.arrow.solve(case, 16, 1e-4, compiled=True)     # load (or compile) it once
     table = []
-    for n, repeat in ((fd_model.arrow.DEFAULT_INTERVALS, args.repeat), (1024, 2)):
+    for n, rounds in ((fd_model.arrow.DEFAULT_INTERVALS, repeat), (1024, 2)):
         dt = STEP_PER_INTERVAL / n
         for compiled in paths:
-            best, solves, steps = per_step_cost(case, n, dt, repeat, compiled)
+            best, solves, steps = per_step_cost(case, n, dt, rounds, compiled)
             label = "compiled march" if compiled else "Python step"
-            print(f"per-step cost, N = {n}, dt = {dt * 1e6:g} us, {label} (best of {repeat}; "
+            print(f"per-step cost, N = {n}, dt = {dt * 1e6:g} us, {label} (best of {rounds}; "
                   f"{steps} steps, {solves} banded solves with the location trials):")
             print(f"  time loop        {best['solve'] * 1e6:6.1f} us per banded solve, "
                   f"{best['step'] * 1e6:6.1f} us per step; outside the loop (grid, Result) "
@@ -167,7 +174,7 @@ def main():
                 print(f"  {name:<16s} {best[name] * 1e6:6.1f} us per call, N + 1 = {n + 1}, "
                       "3 super-diagonals")
             table.append((n, label, best))
-    built, cached = forward_motion_cost(args.repeat)
+    built, cached = forward_motion_cost(repeat)
     print(f"forward motion of kooi1998-modern: {built:.4f} s CPU built, {cached * 1e3:.2f} ms "
           "cached")
     print("\n| what | issue 16 'now' | measured |\n|---|---|---|")

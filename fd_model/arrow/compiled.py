@@ -77,6 +77,80 @@ def factor_solve(ab, rhs, out, inv):
 
 
 @numba.njit(cache=True)
+def _assemble(ab, rhs, at, bt, mass, y, v, a, ej, c, q, string, spring, stiffness, force0, k0,
+              w, held, nock_y, hinged):
+    """The step matrix and right-hand side of one step into ab (by columns, as
+    :func:`factor_solve` takes it) and rhs, the nock and the head eliminated (the operations
+    of :meth:`fd_model.arrow.newmark.Newmark.step`, in its order)."""
+    n, d = ab.shape[0], ab.shape[1] - 1
+    for col in range(n):
+        for r in range(d):
+            ab[col, r] = at[col, r] * ej + bt[col, r]
+        ab[col, d] = at[col, d] * ej + (bt[col, d] + c * mass[col])
+        rhs[col] = (c * y[col] + q * v[col] + a[col]) * mass[col]
+    ab[0, d] += string
+    if spring:
+        for p in range(4):
+            kgw = stiffness * w[p]
+            for qq in range(p, 4):
+                ab[k0 + qq, d + p - qq] += kgw * w[qq]
+        if force0 != 0.0:
+            for p in range(4):
+                rhs[k0 + p] += force0 * w[p]
+    if held:
+        for i in range(1, d + 1):
+            rhs[i] -= ab[i, d - i] * nock_y
+            ab[i, d - i] = 0.0
+        ab[0, d] = 1.0
+        rhs[0] = nock_y
+    if hinged:
+        for r in range(d):
+            ab[n - 1, r] = 0.0
+        ab[n - 1, d] = 1.0
+        rhs[n - 1] = 0.0
+
+
+@numba.njit(cache=True)
+def _advance(y, v, a, y1, c, q, dt):
+    """The trapezoidal velocities and accelerations at the step's end, in place of y, v, a."""
+    for i in range(y.shape[0]):
+        a1 = ((y1[i] - y[i]) * c - q * v[i]) - a[i]
+        v[i] = (a[i] + a1) * (dt / 2) + v[i]
+        a[i] = a1
+        y[i] = y1[i]
+
+
+@numba.njit(cache=True)
+def _fingers(y, v, a, y0, v0, a0, finger, at, bt, mass, ej, string, nock_row):
+    """With the nock held: its path's velocity and acceleration into v, a; the fingers'
+    reaction and their work over the step (the solver's), from the start's y0, v0, a0 and
+    reaction ``finger``."""
+    d = at.shape[1] - 1
+    v[0], a[0] = nock_row[1], nock_row[2]
+    internal = 0.0
+    axial_part = 0.0
+    for i in range(d + 1):                  # row 0 of K_b and K_H1
+        internal += bt[i, d - i] * y[i]
+        axial_part += at[i, d - i] * y[i]
+    new_finger = mass[0] * a[0] + (internal + ej * axial_part + string * y[0])
+    m0 = mass[0]
+    work = (0.5 * m0 * (v[0] ** 2 - v0**2)
+            + 0.5 * ((finger - m0 * a0) + (new_finger - m0 * a[0])) * (y[0] - y0))
+    return new_finger, work
+
+
+@numba.njit(cache=True)
+def _record(row, t1, force, finger, y, v, a, e_prev, ej, work, rec_t, rec_y, rec_v, rec_r,
+            rec_a0, rec_f, rec_steps):
+    """The level at row and the step ending there (row - 1) into the records."""
+    rec_t[row], rec_r[row], rec_a0[row], rec_f[row] = t1, force, a[0], finger
+    for i in range(y.shape[0]):
+        rec_y[row, i] = y[i]
+        rec_v[row, i] = v[i]
+    rec_steps[row - 1, 0], rec_steps[row - 1, 1], rec_steps[row - 1, 2] = e_prev, ej, work
+
+
+@numba.njit(cache=True)
 def march(t, y, v, a, finger, times, e, k0s, ws, nock, held, string, hinged, mass, bending,
           axial, stiffness, force0, spring, located, sigma, protrusion, low, high, e_start,
           rec_t, rec_y, rec_v, rec_r, rec_a0, rec_f, rec_steps, start):
@@ -86,49 +160,16 @@ def march(t, y, v, a, finger, times, e, k0s, ws, nock, held, string, hinged, mas
     Returns (steps done, DONE / CROSSED / NOT_DEFINITE, R, y(x_gamma), the fingers' reaction,
     the factorization's info) at the last state reached."""
     n = y.shape[0]
-    d = bending.shape[0] - 1
     bt = bending.T.copy()     # by columns: bt[j, d + i - j] = K_b[i, j]
     at = axial.T.copy()
-    ab = np.empty_like(bt)
-    rhs = np.empty(n)
-    y1 = np.empty(n)
-    inv = np.empty(n)
-    force = 0.0
-    deflection = 0.0
-    e_prev = e_start
+    ab, rhs, y1, inv = np.empty_like(bt), np.empty(n), np.empty(n), np.empty(n)
+    force, deflection, e_prev = 0.0, 0.0, e_start
     for j in range(times.shape[0]):
-        t1 = times[j]
+        t1, ej, k0, w = times[j], e[j], k0s[j], ws[j]
         dt = t1 - t
-        c = 4.0 / (dt * dt)
-        q = 4.0 / dt
-        ej = e[j]
-        k0 = k0s[j]
-        w = ws[j]
-        for col in range(n):
-            for r in range(d):
-                ab[col, r] = at[col, r] * ej + bt[col, r]
-            ab[col, d] = at[col, d] * ej + (bt[col, d] + c * mass[col])
-            rhs[col] = (c * y[col] + q * v[col] + a[col]) * mass[col]
-        ab[0, d] += string
-        if spring:
-            for p in range(4):
-                kgw = stiffness * w[p]
-                for qq in range(p, 4):
-                    ab[k0 + qq, d + p - qq] += kgw * w[qq]
-            if force0 != 0.0:
-                for p in range(4):
-                    rhs[k0 + p] += force0 * w[p]
-        if held:
-            for i in range(1, d + 1):
-                rhs[i] -= ab[i, d - i] * nock[j, 0]
-                ab[i, d - i] = 0.0
-            ab[0, d] = 1.0
-            rhs[0] = nock[j, 0]
-        if hinged:
-            for r in range(d):
-                ab[n - 1, r] = 0.0
-            ab[n - 1, d] = 1.0
-            rhs[n - 1] = 0.0
+        c, q = 4.0 / (dt * dt), 4.0 / dt
+        _assemble(ab, rhs, at, bt, mass, y, v, a, ej, c, q, string, spring, stiffness, force0,
+                  k0, w, held, nock[j, 0], hinged)
         info = factor_solve(ab, rhs, y1, inv)
         if info != 0:
             return j, NOT_DEFINITE, force, deflection, finger, info
@@ -137,7 +178,7 @@ def march(t, y, v, a, finger, times, e, k0s, ws, nock, held, string, hinged, mas
             new_deflection += w[p] * y1[k0 + p]
         if located:
             delta = sigma * new_deflection + protrusion
-            if delta > high or delta < low:
+            if delta > high or delta < low:       # as the solver's _crossing
                 return j, CROSSED, force, deflection, finger, 0
         deflection = new_deflection
         force = 0.0
@@ -146,38 +187,14 @@ def march(t, y, v, a, finger, times, e, k0s, ws, nock, held, string, hinged, mas
             if force0 != 0.0:
                 force += force0
         v0, y0, a0 = v[0], y[0], a[0]
-        for i in range(n):
-            a1 = ((y1[i] - y[i]) * c - q * v[i]) - a[i]
-            v[i] = (a[i] + a1) * (dt / 2) + v[i]
-            a[i] = a1
-            y[i] = y1[i]
+        _advance(y, v, a, y1, c, q, dt)
         work = 0.0
         if held:
-            v[0] = nock[j, 1]
-            a[0] = nock[j, 2]
-            internal = 0.0
-            axial_part = 0.0
-            for i in range(d + 1):                  # row 0 of K_b and K_H1
-                internal += bt[i, d - i] * y[i]
-                axial_part += at[i, d - i] * y[i]
-            new_finger = mass[0] * a[0] + (internal + ej * axial_part + string * y[0])
-            m0 = mass[0]
-            work = (0.5 * m0 * (v[0] ** 2 - v0**2)
-                    + 0.5 * ((finger - m0 * a0) + (new_finger - m0 * a[0])) * (y[0] - y0))
-            finger = new_finger
+            finger, work = _fingers(y, v, a, y0, v0, a0, finger, at, bt, mass, ej, string,
+                                    nock[j])
         else:
             finger = 0.0
-        row = start + j
-        rec_t[row] = t1
-        rec_r[row] = force
-        rec_a0[row] = a[0]
-        rec_f[row] = finger
-        for i in range(n):
-            rec_y[row, i] = y[i]
-            rec_v[row, i] = v[i]
-        rec_steps[row - 1, 0] = e_prev
-        rec_steps[row - 1, 1] = ej
-        rec_steps[row - 1, 2] = work
-        e_prev = ej
-        t = t1
+        _record(start + j, t1, force, finger, y, v, a, e_prev, ej, work, rec_t, rec_y, rec_v,
+                rec_r, rec_a0, rec_f, rec_steps)
+        e_prev, t = ej, t1
     return times.shape[0], DONE, force, deflection, finger, 0
