@@ -121,12 +121,12 @@ Failure
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import time
 from typing import NamedTuple
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from bowarrow import models
 from bowarrow.case import Case, Grip
@@ -134,11 +134,14 @@ from bowarrow.errors import OptionError, SolverError
 from bowarrow.forward import ForwardMotion
 from bowarrow.resources import check_memory
 from bowarrow.result import Result, material_grid
-from bowarrow.validity import (MAX_GROWTH, excitation_amplitude, growth_failure_message,
-                               relative_to_rigid_motion)
-
+from bowarrow.validity import (
+    MAX_GROWTH,
+    excitation_amplitude,
+    growth_failure_message,
+    relative_to_rigid_motion,
+)
 from fd_model.arrow.discretization import BeamGrid
-from fd_model.arrow.newmark import Loads, Newmark, State
+from fd_model.arrow.newmark import Loads, Newmark, State, not_definite
 
 #: Default grid intervals N, time step [s] and bound on max|y'| (beyond it the small-slope model
 #: is meaningless): the registry's (:data:`bowarrow.models.FD`).
@@ -151,11 +154,66 @@ MAX_SLOPE = models.FD.options["max_slope"].default
 SWITCH_TIME_TOL = 1e-9
 SWITCH_VALUE_TOL = 1e-9
 
-#: Bytes kept per node and time step (the recorded states and their derivatives, the field).
-RECORD_BYTES = 80
+#: Peak bytes per node and time level: the records (y and ydot, 16) and the temporaries of the
+#: output's energy terms, with a margin.
+RECORD_BYTES = 64
 
 #: Switches allowed per time step before the contact is declared chattering.
 MAX_SWITCHES_PER_STEP = 4
+
+#: Time levels recorded between two growth checks (:meth:`_Run._check`, on the records).
+CHECK_EVERY = 64
+
+#: Time levels per block of the output's passes over the field (temporaries that stay small).
+BLOCK_LEVELS = 1024
+
+#: Steps from which a run takes the compiled march by default (``compiled`` of :func:`solve`).
+COMPILED_MIN_STEPS = 4000
+
+
+class Records:
+    """The run's output at every time level, in preallocated arrays (grown by doubling):
+    t [s], y and ydot [m, m/s] at the nodes, the contact force R [N], the nock's acceleration
+    [m/s^2] and the fingers' reaction [N], the contact branch applied; per step (level i - 1 to
+    i, row i - 1), E at its start and end [N] and the fingers' work over it [J]."""
+
+    def __init__(self, nodes: int, capacity: int):
+        self.size = 0
+        self.t = np.empty(capacity)
+        self.y = np.empty((capacity, nodes))
+        self.v = np.empty((capacity, nodes))
+        self.contact_force = np.empty(capacity)
+        self.nock_acceleration = np.empty(capacity)
+        self.finger_force = np.empty(capacity)
+        self.steps = np.empty((capacity, 3))
+        self.branches = []
+
+    def add(self, st: State, branch: Branch, step=None) -> None:
+        """Record state st with its branch, and the step that ended there, (E at its start, E
+        at its end, the fingers' work)."""
+        i = self.size
+        if i == len(self.t):
+            self._grow()
+        self.t[i], self.contact_force[i] = st.t, st.contact_force
+        self.y[i], self.v[i] = st.y, st.v
+        self.nock_acceleration[i], self.finger_force[i] = st.a[0], st.finger_force
+        if step is not None:
+            self.steps[i - 1] = step
+        self.branches.append(branch)
+        self.size = i + 1
+
+    def reserve(self, levels: int) -> None:
+        """Room for ``levels`` more levels."""
+        while self.size + levels > len(self.t):
+            self._grow()
+
+    def _grow(self):
+        for name in ("t", "y", "v", "contact_force", "nock_acceleration", "finger_force",
+                     "steps"):
+            old = getattr(self, name)
+            new = np.empty((2 * len(old), *old.shape[1:]))
+            new[:len(old)] = old
+            setattr(self, name, new)
 
 
 class Branch(NamedTuple):
@@ -212,7 +270,7 @@ def contact_branches(grip: Grip) -> list[Branch]:
 
 def solve(case: Case, n_intervals: int = DEFAULT_INTERVALS, dt: float = DEFAULT_DT, *,
           max_growth: float = MAX_GROWTH, max_slope: float = MAX_SLOPE, source=None,
-          initial=None) -> Result:
+          initial=None, compiled: bool | None = None) -> Result:
     """Solve the transverse motion of the arrow by finite differences.
 
     Parameters
@@ -238,6 +296,13 @@ def solve(case: Case, n_intervals: int = DEFAULT_INTERVALS, dt: float = DEFAULT_
         (:meth:`bowarrow.case.Case.initial_deflection`, at rest); its ``description``, if it has
         one, is recorded in ``settings['initial']`` (e.g.
         :func:`fd_model.arrow.initial_states.grip_line_start`).
+    compiled : bool or None
+        Take the stretches of steps without a contact switch in the compiled march
+        (:mod:`fd_model.arrow.compiled`, numba, the ``fast`` extra; the same results to
+        rounding): True, False, or None (default): if numba is installed and the run has at
+        least COMPILED_MIN_STEPS steps (importing numba and loading the compiled march cost
+        about what it saves on a shorter run). Not with a ``source`` (the Python step takes
+        the run) nor for a rigid contact's steps.
 
     Returns
     -------
@@ -262,18 +327,37 @@ def solve(case: Case, n_intervals: int = DEFAULT_INTERVALS, dt: float = DEFAULT_
         if not (isinstance(bound, (int, float)) and 0 < bound < math.inf):
             raise OptionError(f"{name} = {bound!r}: must be a positive number")
     start = time.perf_counter()
-    run = _Run(case, BeamGrid(case, n_intervals), float(dt), (max_growth, max_slope), source,
-               initial)
+    grid = BeamGrid(case, n_intervals)
+    run = _Run(case, grid, float(dt), (max_growth, max_slope), source, initial,
+               compiled_march(compiled, case, float(dt), source))
     loop = time.perf_counter()
     run.march()
     run.counters["loop_seconds"] = time.perf_counter() - loop
     return run.result(time.perf_counter() - start)
 
 
+def compiled_march(choice, case: Case, dt: float, source):
+    """The module :mod:`fd_model.arrow.compiled` if the run takes it (``compiled`` of
+    :func:`solve`), else None."""
+    if choice not in (None, True, False):
+        raise OptionError(f"compiled = {choice!r}: must be True, False or None (where it pays)")
+    if choice is False or source is not None:
+        return None
+    if choice is None and not (ForwardMotion(case).end_time / dt >= COMPILED_MIN_STEPS
+                               and importlib.util.find_spec("numba") is not None):
+        return None
+    try:
+        from fd_model.arrow import compiled
+    except ImportError as err:
+        raise OptionError(f"compiled = True: {err}; install the fast extra "
+                          "(pip install 'archers-paradox[fast]')") from None
+    return compiled
+
+
 class _Run:
     """One run: the time loop and its records."""
 
-    def __init__(self, case, grid, dt, bounds, source, initial):
+    def __init__(self, case, grid, dt, bounds, source, initial, compiled=None):
         self.case, self.grid, self.dt = case, grid, dt
         self.motion = ForwardMotion(case)
         self.events = self.motion.events
@@ -287,6 +371,10 @@ class _Run:
         self.model = case.grip.contact
         self.kn = case.bow.string_stiffness
         self.stepper = Newmark(grid)
+        self.compiled = compiled
+        nodes = grid.n + 1   # the records of one compiled trial step (_step), not kept
+        self._scratch = (np.empty(2), np.empty((2, nodes)), np.empty((2, nodes)), np.empty(2),
+                         np.empty(2), np.empty(2), np.empty((2, 3)))
         self.chain = contact_branches(case.grip)
         self.finger = case.release.kind == "finger"
         self.hinged = case.model.head == "hinged"
@@ -296,10 +384,9 @@ class _Run:
                               "while the fingers hold the nock; not supported")
         self.counters = {"located_switches": 0, "switch_iterations": 0, "deferred_switches": 0}
         self.intervals = []
-        # records: the state at every time level, and for every step the bow force and the
-        # fingers' reaction at its start and end (the jump-aware works)
-        self.states, self.step_ends = [], []
-        self.level_branches = []   # the contact branch applied at each time level
+        # every time level (located switches add a few to the steps of dt)
+        self.records = Records(grid.n + 1, math.ceil(1.05 * self.t_end / dt) + 64)
+        self._checked = 0          # the levels checked by _check
 
     # -- loads -------------------------------------------------------------------------------
     def _segments(self):
@@ -408,7 +495,7 @@ class _Run:
             tau = hi - fhi * (hi - lo) / (fhi - flo)
             tau = min(max(tau, lo + 1e-3 * (hi - lo)), hi)
             loads = self._loads_at(tau, b, branch)
-            trial = self.stepper.step(st, tau, loads)
+            trial = self._step(st, tau, loads)
             f = self._violation(trial, crossing)
             if f > 0:
                 hi, fhi, hi_trial, fhi_exact = tau, f, (trial, loads), f
@@ -460,28 +547,37 @@ class _Run:
         return compression, euler, (f"axial compression {compression:.4g} N at the nock (Euler "
                                     f"load pi^2 EI/l^2 = {euler:.4g} N)")
 
-    def _check(self, st):
-        """Every step: finite, and within the growth bound (stops a blow-up where it starts)."""
-        y = st.y
-        peak = np.abs(y).max()
-        if peak > self.limit and st.t > self.events.t_g:            # free: its own rigid motion
+    def _check(self):
+        """Every CHECK_EVERY levels and at the end (or a failure), on the levels recorded since
+        the last check: finite, and within the growth bound; the error names the first level
+        that is not (a blow-up is stopped where it starts)."""
+        rec, first = self.records, self._checked
+        self._checked = rec.size
+        peaks = np.abs(rec.y[first:rec.size]).max(axis=1)
+        for i in first + np.flatnonzero(~(peaks <= self.limit)):
+            self._check_level(rec.t[i], rec.y[i], peaks[i - first])
+
+    def _check_level(self, t, y, peak):
+        """:meth:`_check` at one level, whose max|y| is ``peak``."""
+        if peak > self.limit and t > self.events.t_g:            # free: its own rigid motion
             peak = float(np.abs(relative_to_rigid_motion(self.grid.x, y)).max())
         if peak <= self.limit:
             return
-        x, when = self.grid.x, f"t = {st.t * 1e3:.6f} ms"
+        x, when = self.grid.x, f"t = {t * 1e3:.6f} ms"
         if not math.isfinite(peak):
             where = float(x[np.argmax(~np.isfinite(y))])
             raise SolverError(f"{when}: deflection not finite at x = {where:.4g} m: the run diverged")
-        compression, euler, _ = self._compression(st.t)
+        compression, euler, _ = self._compression(t)
         raise SolverError(growth_failure_message(
-            "FD", st.t, peak / self.scale, self.scale, compression, euler,
+            "FD", t, peak / self.scale, self.scale, compression, euler,
             max_growth=self.max_growth, where=float(x[np.argmax(np.abs(y))])))
 
     def _check_slopes(self, t, y):
         """Once, on the completed run (rows of y: time levels): max|y'| within max_slope, or the
         first time it is exceeded (a validity bound, not a stability one: nothing is gained by
         checking it every step)."""
-        slope = np.abs(np.diff(y, axis=1)).max(axis=1) / self.grid.h
+        slope = np.concatenate([np.abs(np.diff(y[a:a + BLOCK_LEVELS], axis=1)).max(axis=1)
+                                for a in range(0, len(y), BLOCK_LEVELS)]) / self.grid.h
         over = np.flatnonzero(slope > self.max_slope)
         if len(over) == 0:
             return
@@ -494,7 +590,17 @@ class _Run:
             f"(amplitude {self.scale:.4g} m" + (f", {load})" if compression > 0 else ")"))
 
     def march(self):
-        """Step the run from t = 0 to its end, segment by segment (module docstring)."""
+        """Step the run from t = 0 to its end, segment by segment (module docstring); a failure
+        of a step is reported after the growth check of the levels before it (a blow-up's
+        first sign)."""
+        try:
+            self._march()
+        except SolverError:
+            self._check()
+            raise
+        self._check()
+
+    def _march(self):
         st = self._initial_state()
         self.scale = self._excitation(st)
         self.limit = self.max_growth * self.scale if self.scale > 0 else math.inf
@@ -513,18 +619,26 @@ class _Run:
             st_loads = self._loads_at(st.t, b, self.chain[i])  # the loads at st.t
             st = self.stepper.acceleration(st, st_loads)
             if first:
-                self.states.append(st)
-                self.level_branches.append(self.chain[i])
+                self.records.add(st, self.chain[i])
                 first = False
-            for t1, step_inputs in zip(times, inputs):
-                st, st_loads, i = self._advance(st, st_loads, i, t1, step_inputs, b, allowed)
+            j = 0
+            while j < len(times):
+                if self.compiled is not None and self.chain[i].kind != "rigid":
+                    j, st, st_loads = self._compiled_steps(st, st_loads, i, j, inputs, b,
+                                                           allowed)
+                    if j == len(times):
+                        break
+                st, st_loads, i = self._advance(st, st_loads, i, times[j], inputs[j], b,
+                                                allowed)
+                j += 1
         if i > 0:
-            self.intervals[-1][1] = self.states[-1].t
+            self.intervals[-1][1] = float(self.records.t[self.records.size - 1])
 
     def _step_inputs(self, times, b):
         """Per step of the segment ending at b, the step's end values as Python floats:
-        (E, the interpolation at x_gamma, the prescribed nock (y, ydot, yddot) or None, ds/dt)."""
-        e = self._bow_force(times, b).tolist()
+        (E, the interpolation at x_gamma, the prescribed nock (y, ydot, yddot) or None, ds/dt);
+        for the compiled march, the same as arrays (``self.arrays``: times, E, k0, w, nock)."""
+        e = self._bow_force(times, b)
         k0s, ws, dws = self.grid.points(self.motion.contact_point(times))
         points = list(zip(k0s.tolist(), ws, dws))
         speed = self.motion.v(times).tolist()
@@ -533,7 +647,62 @@ class _Run:
                     zip(self.motion.nock_path(times)[0].tolist(), times.tolist())]
         else:
             nock = [None] * len(times)
-        return list(zip(e, points, nock, speed))
+        if self.compiled is not None:
+            self.arrays = (times, e, k0s, ws,
+                           np.array(nock, dtype=float) if nock[0] is not None
+                           else np.zeros((len(times), 3)))
+        return list(zip(e.tolist(), points, nock, speed))
+
+    def _step(self, st, t1, loads):
+        """One trapezoidal step from st to t1 with ``loads``: the compiled march's for one step
+        where it is taken, else :meth:`fd_model.arrow.newmark.Newmark.step`."""
+        if self.compiled is None or loads.contact == "rigid":
+            return self.stepper.step(st, t1, loads)
+        k0, w, _ = loads.point
+        y, v, a = st.y.copy(), st.v.copy(), st.a.copy()
+        held = loads.nock is not None
+        nock = np.array([loads.nock if held else (0.0, 0.0, 0.0)])
+        g, scratch = self.grid, self._scratch
+        _, status, force, deflection, finger, info = self.compiled.march(
+            st.t, y, v, a, st.finger_force, np.array([t1]), np.array([loads.bow_force]),
+            np.array([k0]), w[None, :], nock, held, loads.string, loads.hinged, g.mass,
+            g.bending_band, g.axial_band, loads.stiffness, loads.force0,
+            loads.contact == "spring", False, 0.0, 0.0, -math.inf, math.inf, loads.bow_force,
+            *scratch, 1)
+        self.stepper.solves += 1
+        if status == self.compiled.NOT_DEFINITE:
+            raise not_definite(t1, info)
+        return State(t1, y, v, a, force, deflection, finger)
+
+    def _compiled_steps(self, st, st_loads, i, j, inputs, b, allowed):
+        """Steps j, j + 1, ... of the segment ending at b in branch i by the compiled march
+        (:func:`fd_model.arrow.compiled.march`), up to the segment's end or to the first step
+        that leaves the branch (which :meth:`_advance` then takes). Returns (the index of the
+        next step, the state reached, its loads)."""
+        branch, rec, g = self.chain[i], self.records, self.grid
+        times, e, k0s, ws, nock = self.arrays
+        rec.reserve(len(times) - j)
+        y, v, a = st.y.copy(), st.v.copy(), st.a.copy()
+        done, status, force, deflection, finger, info = self.compiled.march(
+            st.t, y, v, a, st.finger_force, times[j:], e[j:], k0s[j:], ws[j:], nock[j:],
+            self._held(b), self.kn if b <= self.events.t_l else 0.0, self.hinged, g.mass,
+            g.bending_band, g.axial_band, branch.stiffness, branch.force0,
+            branch.kind == "spring", allowed and self.model == "unilateral", self.sigma,
+            self.protrusion, branch.low, branch.high, st_loads.bow_force, rec.t, rec.y, rec.v,
+            rec.contact_force, rec.nock_acceleration, rec.finger_force, rec.steps, rec.size)
+        rec.size += done
+        rec.branches.extend([branch] * done)
+        self.stepper.solves += done
+        if rec.size - self._checked >= CHECK_EVERY:
+            self._check()
+        if status == self.compiled.NOT_DEFINITE:
+            raise not_definite(times[j + done], info)
+        if done:
+            last = j + done - 1
+            e_last, point, nock_last, speed = inputs[last]
+            st = State(float(times[last]), y, v, a, force, deflection, finger)
+            st_loads = self._loads(st.t, e_last, point, nock_last, b, branch, speed)
+        return j + done, st, st_loads
 
     def _initial_branch(self, st, i, allowed):
         """The contact branch at t = 0 from the initial state st (the unilateral button's by
@@ -566,7 +735,7 @@ class _Run:
         switches = 0
         while True:
             loads = self._loads(t1, e, point, nock, b, self.chain[i], speed)
-            trial = self.stepper.step(st, t1, loads)
+            trial = self._step(st, t1, loads)
             crossing = self._crossing(self.chain[i], trial) if located else None
             if crossing is None or crossing[1] == just_crossed:
                 if crossing is not None:   # straight back: no chatter
@@ -603,27 +772,26 @@ class _Run:
     def _accept(self, st, st_loads, new, loads, branch):
         """Record the step from st to new, with the loads at their times and the contact
         branch of the loads at new."""
-        self._check(new)
         fingers = 0.0
         if loads.nock is not None:
             m0 = self.grid.mass[0]
             q0, q1 = st.finger_force - m0 * st.a[0], new.finger_force - m0 * new.a[0]
             fingers = (0.5 * m0 * (new.v[0] ** 2 - st.v[0] ** 2)
                        + 0.5 * (q0 + q1) * (new.y[0] - st.y[0]))
-        self.step_ends.append((st_loads.bow_force, loads.bow_force, fingers))
-        self.states.append(new)
-        self.level_branches.append(branch)
+        self.records.add(new, branch, (st_loads.bow_force, loads.bow_force, fingers))
+        if self.records.size - self._checked >= CHECK_EVERY:
+            self._check()
 
     # -- output ------------------------------------------------------------------------------
     def result(self, wall):
-        case, g = self.case, self.grid
-        t = np.array([st.t for st in self.states])
-        y, v = np.array([st.y for st in self.states]), np.array([st.v for st in self.states])
+        case, g, rec = self.case, self.grid, self.records
+        m = rec.size
+        t, y, v = rec.t[:m], rec.y[:m], rec.v[:m]
         self._check_slopes(t, y)
         s, speed, _ = self.motion.state(t)
         ev = self.events
         x_c = np.where(t <= ev.t_g, case.bow.draw_length - s, np.nan)
-        r = np.array([st.contact_force for st in self.states])
+        r = rec.contact_force[:m]
         series = {"t": t, "s": s, "v": speed, "v_cm": speed, "E": self.motion.force(t),
                   "y_nock": y[:, 0],
                   "y_head": y[:, -1], "R": r, "x_contact": x_c}
@@ -638,7 +806,7 @@ class _Run:
                   "t_f": intervals[-1][1] if intervals else None,
                   "contact_intervals": intervals,
                   "contact_peak_force": peaks}
-        counters = {"steps": len(self.step_ends), **self.counters, "solves": self.stepper.solves}
+        counters = {"steps": m - 1, **self.counters, "solves": self.stepper.solves}
         peak = int(np.argmax(np.abs(r))) if len(r) else 0
         message = (f"reached t = {t[-1] * 1e3:.4f} ms in {counters['steps']} steps; "
                    f"{len(intervals)} contact interval(s); peak |R| = {abs(r[peak]):.4g} N")
@@ -666,14 +834,27 @@ class _Run:
                                      "balance that can fail is the lateral one"},
             counters=counters, energy=energy, status=0, message=message, wall_time=wall)
 
+    def _axial_work(self, y, e_pairs):
+        """Per step, -1/2 (E_n K_H1 y_n + E_n+1 K_H1 y_n+1)^T (y_n+1 - y_n) [J] (module
+        docstring), on the steps up to the last with a bow force (0 after), by blocks of
+        levels (no temporaries of the whole field)."""
+        work = np.zeros(len(e_pairs))
+        forced = np.flatnonzero(e_pairs.any(axis=1))
+        end = forced[-1] + 1 if len(forced) else 0
+        for a in range(0, end, BLOCK_LEVELS):
+            b = min(a + BLOCK_LEVELS, end)
+            kh = self.grid.axial_force_per_e(y[a:b + 1])
+            dy = np.diff(y[a:b + 1], axis=0)
+            work[a:b] = -0.5 * (e_pairs[a:b, 0] * np.einsum("ij,ij->i", kh[:-1], dy)
+                                + e_pairs[a:b, 1] * np.einsum("ij,ij->i", kh[1:], dy))
+        return work
+
     def _energy(self, t, y, v, s, speed, r):
         case, g = self.case, self.grid
         ev = self.events
-        ends = np.array(self.step_ends).reshape(-1, 3)
+        ends = self.records.steps[:len(t) - 1]
         e_pairs, d_fingers = ends[:, :2], ends[:, 2]
-        dy = np.diff(y, axis=0)
-        kh = g.axial_force_per_e(y)
-        d_axial = -0.5 * np.sum((e_pairs[:, :1] * kh[:-1] + e_pairs[:, 1:] * kh[1:]) * dy, axis=1)
+        d_axial = self._axial_work(y, e_pairs)
         xg = case.bow.draw_length - s
         on_arrow = t <= ev.t_g
         k0, _, dw = g.points(xg)
@@ -690,34 +871,20 @@ class _Run:
         string = 0.5 * self.kn * np.where(t <= ev.t_l, y[:, 0], np.interp(ev.t_l, t, y[:, 0])) ** 2
         button = np.zeros_like(t)
         if self.model in ("unilateral", "bilateral"):
-            stiffness = np.array([br.stiffness for br in self.level_branches])
+            stiffness = np.array([br.stiffness for br in self.records.branches])
             sprung = stiffness > 0
             button[sprung] = r[sprung] ** 2 / (2 * stiffness[sprung])
-            button += np.array([br.energy0 for br in self.level_branches])
+            button += np.array([br.energy0 for br in self.records.branches])
             at_g = np.flatnonzero(t == ev.t_g)   # frozen at t_g: the button keeps it
             button[t > ev.t_g] = button[at_g[0]] if len(at_g) else 0.0
         zero = np.zeros(1)
         return {"forward_kinetic": 0.5 * case.arrow.mass * speed**2,
                 "lateral_kinetic": g.kinetic_energy(v),
-                "bending": g.bending_energy(y),
+                "bending": np.concatenate([g.bending_energy(y[a:a + BLOCK_LEVELS])
+                                           for a in range(0, len(y), BLOCK_LEVELS)]),
                 "string_spring": string,
                 "button_spring": button,
-                "work_E": self._work_of_bow(s),
+                "work_E": self.motion.work(s),
                 "work_fingers": np.concatenate([zero, np.cumsum(d_fingers)]),
                 "work_axial": np.concatenate([zero, np.cumsum(d_axial)]),
                 "work_slide": np.concatenate([zero, np.cumsum(d_slide)])}
-
-    def _work_of_bow(self, s):
-        r"""int_{l_n - s}^{l_n} E(D) dD [J] (zero force below brace height)."""
-        bow = self.case.bow
-        force = bow.force
-        d = np.maximum(bow.draw_length - s, bow.brace_height)
-        if force.kind == "linear":
-            k = force.efficiency * force.stiffness
-            full = bow.draw_length - bow.brace_height
-            return 0.5 * k * (full**2 - (d - bow.brace_height) ** 2)
-        if force.kind == "table":
-            prim = PchipInterpolator(np.asarray(force.draw_length),
-                                     np.asarray(force.force)).antiderivative()
-            return prim(bow.draw_length) - prim(d)
-        return np.zeros_like(s)
