@@ -240,6 +240,33 @@ EXUDYN = _spec(
               "model.axial_force": ((True,), "the ANCF cable always carries the axial force of "
                                     "the axial inertia")})
 
+MUJOCO = _spec(
+    "mujoco", "multibody.mujoco:solve", "the MuJoCo model",
+    "MuJoCo model: planar chain of rigid segments (hinges EI/h), point-spring button, "
+    "semi-implicit Euler",
+    {"n_segments": Option(32, "", "rigid segments N of the chain", "an integer >= 2",
+                          _integer(2)),
+     "step": Option(2e-6, "s", "time step (explicit: below 2/omega_max, which falls as "
+                    "1/n_segments^2)", "a step > 0 [s]", _positive),
+     "event_tol": Option(1e-10, "s", "tolerance of the located events t_l and t_g", "> 0 [s]",
+                         _positive),
+     "max_growth": Option(MAX_GROWTH, "", "bound on the chain's |Y| over the excitation "
+                          "amplitude (bowarrow.validity); beyond it the run fails",
+                          "> 0 (a multiple of the excitation amplitude)", _positive),
+     "button": Option("point", "", "the button: the exact point spring at the moving contact "
+                      "point", "'point'", lambda v: v == "point")},
+    space="n_segments", time="step", orders={"space": 2.0, "time": 1.0},
+    step_cost=1e-6, relative_cost=8.0, min_space=8,
+    supports={"grip.contact": (("unilateral", "none"),
+                               ("a point spring acting on one side; a bilateral or rigid button "
+                                "is not implemented in this model")),
+              "model.axial_force": ((True,), ("the chain always carries the axial force of the "
+                                              "axial inertia through its joints")),
+              "model.head": (("mass",), ("a free head with its mass; a hinged head (Pekalski's "
+                                         "beam) is not represented")),
+              "release.kind": (("finger", "none"), ("a start from the straight line; Pekalski's "
+                                                    "offset start is not represented"))})
+
 PEKALSKI = _spec(
     "pekalski", "fd_model.pekalski:solve", "Pekalski's model",
     "Pekalski's model: exact modal solution of his linear beam (seed eqs 3-11)",
@@ -261,7 +288,8 @@ PEKALSKI = _spec(
                                 "beam is hinged on it)")})
 
 #: Model name -> its spec (the command line's order: the reference first).
-MODELS: Mapping[str, ModelSpec] = MappingProxyType({m.name: m for m in (FD, EXUDYN, PEKALSKI)})
+MODELS: Mapping[str, ModelSpec] = MappingProxyType(
+    {m.name: m for m in (FD, EXUDYN, MUJOCO, PEKALSKI)})
 
 
 def get(name: str) -> ModelSpec:

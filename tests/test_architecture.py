@@ -25,7 +25,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("bowarrow", "fd_model", "multibody", "comparisons")
 SOLVER_PACKAGES = ("fd_model.arrow", "fd_model.pekalski", "fd_model.bow", "multibody.arrow",
-                   "multibody.bow")
+                   "multibody.bow", "multibody.mujoco")
 
 
 def module_name(path: Path) -> str:
