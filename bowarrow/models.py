@@ -257,9 +257,9 @@ MUJOCO = _spec(
                       "point", "'point'", lambda v: v == "point")},
     space="n_segments", time="step", orders={"space": 2.0, "time": 1.0},
     step_cost=1e-6, relative_cost=8.0, min_space=8,
-    supports={"grip.contact": (("unilateral", "none"),
-                               ("a point spring acting on one side; a bilateral or rigid button "
-                                "is not implemented in this model")),
+    supports={"grip.contact": (("unilateral", "bilateral", "none"),
+                               ("a point spring; a rigid support at a sliding material point is "
+                                "not implemented in this model; use the fd model")),
               "model.axial_force": ((True,), ("the chain always carries the axial force of the "
                                               "axial inertia through its joints")),
               "model.head": (("mass",), ("a free head with its mass; a hinged head (Pekalski's "

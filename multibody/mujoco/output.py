@@ -15,7 +15,8 @@ Energy terms [J]: forward and lateral kinetic energy, :math:`\tfrac12 m \dot X_c
 :math:`\tfrac12 m \dot Y_c^2 + \tfrac12 (m h^2/12)\dot\theta^2` per segment, the head mass's and
 (forward only) the rear mass's; bending :math:`\sum_k \tfrac12 (EI/h) \varphi_k^2`; string
 spring :math:`k_n y_0^2/2` (frozen after t_l); button spring
-:meth:`bowarrow.case.Grip.button_energy` at the contact point; the work of E, of the fingers and
+:meth:`bowarrow.case.Grip.button_energy` at the contact point (bilateral:
+:math:`k_g Y_\gamma^2/2`); the work of E, of the fingers and
 of the button through the sliding of the contact point, each the trapezoidal
 :math:`\sum \tfrac12 (F_n + F_{n+1}) (q_{n+1} - q_n)` with the force at the records (the force
 of the step that starts there) and the displacement of its point (for the slide,
@@ -117,8 +118,11 @@ def energy(stepper, columns) -> dict:
             if after.any() else string[after]
     k, _, _, y_c = chain.at_grip(q)
     on = k >= 0
-    button = np.where(on & (case.grip.contact != "none"),
-                      case.grip.button_energy(np.where(on, y_c, 0.0)), 0.0)
+    if case.grip.contact == "bilateral":
+        button = np.where(on, 0.5 * case.grip.button_stiffness * np.where(on, y_c, 0.0)**2, 0.0)
+    else:
+        button = np.where(on & (case.grip.contact != "none"),
+                          case.grip.button_energy(np.where(on, y_c, 0.0)), 0.0)
     theta = chain.angles(q)
     slope = np.where(on, np.tan(theta[np.arange(len(q)), np.maximum(k, 0)]), 0.0)
     x_mat = _contact_velocity_x(chain, q, v, k)

@@ -8,7 +8,8 @@ Between the two, with the state at :math:`t_n`, ``qfrc_applied`` receives
 - the bow force on the forward slide, :math:`E(l_n - s_n)` while the string is on (the
   string's lateral spring :math:`k_n` is the Y slide's joint stiffness; both are switched off at
   t_l);
-- the button: the case's law :math:`R = R(Y_\gamma)` (:meth:`bowarrow.case.Grip.button_force`)
+- the button: the case's law :math:`R = R(Y_\gamma)` (:meth:`bowarrow.case.Grip.button_force`;
+  bilateral: :math:`R = -k_g Y_\gamma` whatever its sign)
   at the material point at :math:`X = X_g` (:meth:`multibody.mujoco.chain.Chain.at_grip`),
   as a force in +Y on that point of its segment (``mj_applyFT``);
 - during the finger release (t < t_r), the fingers' lateral force :math:`F_f` on the nock's Y
@@ -100,7 +101,9 @@ class Stepper:
             d.qfrc_applied[SLIDE_X] = float(case.bow.force(case.bow.draw_length - s))
         button = 0.0
         k, y = self._grip_point()
-        if k >= 0 and case.grip.contact != "none":
+        if k >= 0 and case.grip.contact == "bilateral":
+            button = -case.grip.button_stiffness * y
+        elif k >= 0 and case.grip.contact == "unilateral":
             button = case.grip.button_force(y)[0]
             if button != 0.0:
                 mujoco.mj_applyFT(self.model, d, np.array([0.0, button, 0.0]), np.zeros(3),
