@@ -149,3 +149,11 @@ def test_a_buckling_arrow_fails_by_the_growth_bound():
     with pytest.raises(SolverError, match=r"MuJoCo deflection .* above max_growth = 30; .* "
                                           r"buckles"):
         solve(case, n_segments=16, step=4e-6)
+
+
+def test_a_protruding_button_starts_the_arrow_on_the_case_line():
+    case = load_case("kooi1998-linear", {"grip.button_protrusion": 5e-4,
+                                         "grip.button_preload": 0.5, "model.end_time": 1e-3})
+    r = solve(case, n_segments=16, step=4e-6)
+    assert np.allclose(r.field_y[0], case.initial_deflection(r.field_x), atol=1e-15)
+    assert np.abs(r.energy_residual()).max() < 1e-2 * lateral_peak(r)

@@ -21,6 +21,7 @@ records, ``contact_peak_force`` is the peak |R| of each, t_f the end of the last
 
 from __future__ import annotations
 
+import math
 import time
 
 import mujoco
@@ -43,7 +44,8 @@ def linear_frequencies(case: Case, n_segments: int, button: bool = True) -> np.n
 
     :math:`K\phi = \omega^2 M\phi` with M MuJoCo's mass matrix at qpos = 0 and K the joint
     stiffnesses (hinges EI/h, string :math:`k_n` on the nock's Y slide) plus, if ``button``, the
-    button's :math:`k_g` on the lateral displacement of the material point at x = l_n
+    spring button's :math:`k_g` (or its finite stop's, if stiffer, with a preload) on the lateral
+    displacement of the material point at x = l_n
     (:math:`k_g J^T J`, J = dY/dq there). The forward slide is left out (no stiffness; it does
     not couple to the lateral motion at the straight line), and so are rigid modes (omega = 0).
     """
@@ -53,13 +55,17 @@ def linear_frequencies(case: Case, n_segments: int, button: bool = True) -> np.n
     mass = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, mass)
     stiffness = np.diag(model.jnt_stiffness.astype(float))
-    if button and case.grip.contact != "none":
+    grip = case.grip
+    if button and grip.contact in ("unilateral", "bilateral"):
         h = case.arrow.length / n_segments
         k = min(int(case.bow.draw_length / h), n_segments - 1)
         jac = np.zeros(model.nv)
         jac[SLIDE_Y] = 1.0
         jac[FIRST_HINGE:FIRST_HINGE + k + 1] = case.bow.draw_length - np.arange(k + 1) * h
-        stiffness += case.grip.button_stiffness * np.outer(jac, jac)
+        spring = grip.button_stiffness
+        if grip.button_preload > 0 and math.isfinite(grip.button_stop_stiffness):
+            spring = max(spring, grip.button_stop_stiffness)
+        stiffness += spring * np.outer(jac, jac)
     lateral = slice(SLIDE_Y, model.nv)
     values = scipy.linalg.eigh(stiffness[lateral, lateral], mass[lateral, lateral],
                                eigvals_only=True)

@@ -74,7 +74,8 @@ class Stepper:
         self.chain = Chain(case, opts["n_segments"])
         self.model = mujoco.MjModel.from_xml_string(mjcf(case, opts["n_segments"], opts["step"]))
         self.data = mujoco.MjData(self.model)
-        self.data.qpos[FIRST_HINGE] = math.atan(-case.grip.side * case.grip.button_protrusion
+        # a protruding button: the start on the line y = -sigma y_p x / l_n (Case.initial_deflection)
+        self.data.qpos[FIRST_HINGE] = math.asin(-case.grip.side * case.grip.button_protrusion
                                                 / case.bow.draw_length)
         self.forward = ForwardMotion(case)
         self.bodies = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f"seg{k + 1}")
