@@ -3,7 +3,7 @@
 - no import cycle between modules;
 - ``bowarrow`` (the shared problem) imports nothing of the suite above it;
 - a solver package (``fd_model.arrow``, ``fd_model.pekalski``, ``fd_model.bow``,
-  ``multibody.arrow``, ``multibody.bow``) imports no other solver package and nothing of
+  ``multibody.arrow``, ``multibody.bow``, ``multibody.mujoco``) imports no other solver package and nothing of
   ``comparisons``; ``multibody.engine`` and ``multibody.ancf`` are the Exudyn helpers both
   Exudyn models share;
 - ``comparisons.studies`` (compute) imports nothing of ``comparisons.report`` or the CLI;
