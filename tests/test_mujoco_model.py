@@ -157,3 +157,12 @@ def test_a_protruding_button_starts_the_arrow_on_the_case_line():
     r = solve(case, n_segments=16, step=4e-6)
     assert np.allclose(r.field_y[0], case.initial_deflection(r.field_x), atol=1e-15)
     assert np.abs(r.energy_residual()).max() < 1e-2 * lateral_peak(r)
+
+
+def test_the_soft_arrow_balances_through_t_g_with_the_button_pressed():
+    # the soft arrow presses the button with 8.4 N as the nock passes it: the button keeps the
+    # energy it holds at t_g (0.056 J, a quarter of the peak lateral energy; dropping it at the
+    # last record left a residual of 0.29 of it). Measured 7.7e-3 at 16 segments, 4 us.
+    r = solve(load_case("easton-1514-soft"), n_segments=16, step=4e-6)
+    assert r.energy["button_spring"][-1] > 0.1 * lateral_peak(r)
+    assert np.abs(r.energy_residual()).max() < 1.2e-2 * lateral_peak(r)

@@ -16,7 +16,7 @@ Energy terms [J]: forward and lateral kinetic energy, :math:`\tfrac12 m \dot X_c
 (forward only) the rear mass's; bending :math:`\sum_k \tfrac12 (EI/h) \varphi_k^2`; string
 spring :math:`k_n y_0^2/2` (frozen after t_l); button spring
 :meth:`bowarrow.case.Grip.button_energy` at the contact point (bilateral:
-:math:`k_g Y_\gamma^2/2`); the work of E, of the fingers and
+:math:`k_g Y_\gamma^2/2`; after t_g its value at t_g, which the button keeps); the work of E, of the fingers and
 of the button through the sliding of the contact point, each the trapezoidal
 :math:`\sum \tfrac12 (F_n + F_{n+1}) (q_{n+1} - q_n)` with the force at the records (the force
 of the step that starts there) and the displacement of its point (for the slide,
@@ -123,6 +123,10 @@ def energy(stepper, columns) -> dict:
     else:
         button = np.where(on & (case.grip.contact != "none"),
                           case.grip.button_energy(np.where(on, y_c, 0.0)), 0.0)
+    if on.any() and not on[-1]:
+        # the nock has passed the grip: the button keeps the energy it held at t_g
+        last = int(np.flatnonzero(on)[-1])
+        button[last + 1:] = button[last]
     theta = chain.angles(q)
     slope = np.where(on, np.tan(theta[np.arange(len(q)), np.maximum(k, 0)]), 0.0)
     x_mat = _contact_velocity_x(chain, q, v, k)
