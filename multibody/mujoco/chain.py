@@ -87,7 +87,7 @@ class Chain:
 
     def angles(self, q):
         """Absolute segment angles theta_k, shape (T, N)."""
-        return np.cumsum(np.atleast_2d(q)[:, FIRST_HINGE:], axis=1)
+        return np.cumsum(np.atleast_2d(q)[:, FIRST_HINGE:FIRST_HINGE + self.n], axis=1)
 
     def joints(self, q):
         """Hinge points P_0 (the nock) ... P_N (the head): X, Y of shape (T, N + 1)."""
@@ -102,11 +102,17 @@ class Chain:
         """Velocities of the hinge points, X' and Y' of shape (T, N + 1), and theta_k',
         shape (T, N)."""
         q, v = np.atleast_2d(q), np.atleast_2d(v)
-        theta, omega = self.angles(q), np.cumsum(v[:, FIRST_HINGE:], axis=1)
+        theta = self.angles(q)
+        omega = np.cumsum(v[:, FIRST_HINGE:FIRST_HINGE + self.n], axis=1)
         zero = np.zeros((len(q), 1))
         vx = v[:, [SLIDE_X]] - self.h * np.hstack([zero, np.cumsum(np.sin(theta) * omega, 1)])
         vy = v[:, [SLIDE_Y]] + self.h * np.hstack([zero, np.cumsum(np.cos(theta) * omega, 1)])
         return vx, vy, omega
+
+    def bending_energy(self, q):
+        """sum_k (EI/h) phi_k^2 / 2 over the inner hinges [J], per record."""
+        phi = np.atleast_2d(q)[:, FIRST_HINGE + 1:FIRST_HINGE + self.n]
+        return 0.5 * self.case.arrow.bending_stiffness / self.h * (phi**2).sum(axis=1)
 
     def deflection(self, q, x):
         """Y of the material points x [m] (array), shape (T, len(x))."""

@@ -109,7 +109,7 @@ def energy(stepper, columns) -> dict:
                      + a.rear_mass * v[:, SLIDE_X]**2)
     lateral = 0.5 * (m * (cy**2).sum(1) + m * chain.h**2 / 12 * (omega**2).sum(1)
                      + a.head_mass * vy[:, -1]**2)
-    bending = 0.5 * a.bending_stiffness / chain.h * (q[:, 3:] ** 2).sum(axis=1)
+    bending = chain.bending_energy(q)
     string = 0.5 * case.bow.string_stiffness * q[:, SLIDE_Y] ** 2
     t_l = stepper.events["t_l"]
     if t_l is not None:
