@@ -242,8 +242,8 @@ EXUDYN = _spec(
 
 MUJOCO = _spec(
     "mujoco", "multibody.mujoco:solve", "the MuJoCo model",
-    "MuJoCo model: planar chain of rigid segments (hinges EI/h), point-spring button, "
-    "semi-implicit Euler",
+    "MuJoCo model: planar chain of rigid segments (hinges EI/h), point-spring or MuJoCo-contact "
+    "button, semi-implicit Euler",
     {"n_segments": Option(32, "", "rigid segments N of the chain", "an integer >= 2",
                           _integer(2)),
      "step": Option(2e-6, "s", "time step (explicit: below 2/omega_max, which falls as "
@@ -254,7 +254,17 @@ MUJOCO = _spec(
                           "amplitude (bowarrow.validity); beyond it the run fails",
                           "> 0 (a multiple of the excitation amplitude)", _positive),
      "button": Option("point", "", "the button: the exact point spring at the moving contact "
-                      "point", "'point'", lambda v: v == "point")},
+                      "point, or MuJoCo's contact of a plunger on a spring slide with the "
+                      "segments' capsules", "'point' or 'mujoco-contact'",
+                      lambda v: v in ("point", "mujoco-contact")),
+     "plunger_radius": Option(5e-4, "m", "radius of the mujoco-contact plunger (a sphere)",
+                              "> 0 [m]", _positive),
+     "plunger_mass": Option(1e-6, "kg", "mass of the mujoco-contact plunger (its recoil "
+                            "period on k_g, 2 pi sqrt(m/k_g), delays the contacts if long)",
+                            "> 0 [kg]", _positive),
+     "contact_timeconst": Option(4e-6, "s", "time constant of MuJoCo's soft contact and stop "
+                                 "(solref, damping ratio 1) of the mujoco-contact button; at "
+                                 "least twice the step", "> 0 [s]", _positive)},
     space="n_segments", time="step", orders={"space": 2.0, "time": 1.0},
     step_cost=1e-6, relative_cost=8.0, min_space=8,
     supports={"grip.contact": (("unilateral", "bilateral", "none"),

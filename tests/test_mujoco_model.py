@@ -125,7 +125,7 @@ def test_pekalskis_head_and_start_are_refused(values, words):
 
 @pytest.mark.parametrize("options, words", [
     ({"n_segments": 1}, "n_segments"), ({"step": -1.0}, "step"), ({"bogus": 1}, "bogus"),
-    ({"button": "mujoco-contact"}, "button"),
+    ({"button": "circle-cable"}, "button"), ({"plunger_mass": 0.0}, "plunger_mass"),
 ])
 def test_bad_options_are_refused_naming_the_option(case, options, words):
     with pytest.raises(OptionError, match=words):

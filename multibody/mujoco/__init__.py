@@ -6,7 +6,9 @@ forward slide with the axial-only rear mass and a lateral slide with the string'
 steps it with MuJoCo's semi-implicit Euler (:mod:`multibody.mujoco.run`: the bow force
 :math:`E(l_n - s)` on the forward slide, so that :math:`m_s \ddot s = E` holds for the chain's
 own nock and not a prescribed s(t); the fingers' force that holds the nock on the release path;
-the button as the exact point spring at the moving contact point) and returns the common
+the button as the exact point spring at the moving contact point, or, with
+``button = 'mujoco-contact'``, MuJoCo's contact of a plunger on a spring slide with the
+segments' capsules, :func:`multibody.mujoco.chain.plunger_body`) and returns the common
 :class:`bowarrow.result.Result` (:mod:`multibody.mujoco.output`).
 
 The integrator is explicit: stable for :math:`\Delta t\,\omega_{max} < 2`, with
@@ -30,7 +32,7 @@ import scipy.linalg
 
 from bowarrow import models
 from bowarrow.case import Case
-from bowarrow.errors import SolverError
+from bowarrow.errors import OptionError, SolverError
 from bowarrow.result import Result
 from multibody.mujoco import output
 from multibody.mujoco.chain import FIRST_HINGE, SLIDE_Y, Chain, mjcf
@@ -80,7 +82,8 @@ def solve(case: Case, **options) -> Result:
     case : Case
     **options
         The options of :data:`bowarrow.models.MUJOCO`: ``n_segments`` (N), ``step`` [s],
-        ``event_tol`` [s], ``max_growth``, ``button``.
+        ``event_tol`` [s], ``max_growth``, ``button`` ('point' or 'mujoco-contact'; for the
+        latter ``plunger_radius`` [m], ``plunger_mass`` [kg], ``contact_timeconst`` [s]).
 
     Returns
     -------
@@ -91,7 +94,8 @@ def solve(case: Case, **options) -> Result:
     Raises
     ------
     bowarrow.errors.OptionError
-        An unknown option or a value out of range.
+        An unknown option or a value out of range; a contact time constant below twice the
+        step.
     bowarrow.errors.CaseError
         A case the model cannot represent (``bowarrow.models.MUJOCO.supports``).
     bowarrow.errors.SolverError
@@ -101,6 +105,10 @@ def solve(case: Case, **options) -> Result:
     """
     opts = models.MUJOCO.check_options(options)
     models.MUJOCO.check_case(case)
+    if opts["button"] == "mujoco-contact" and opts["contact_timeconst"] < 2 * opts["step"]:
+        raise OptionError(f"option contact_timeconst = {opts['contact_timeconst']:g} s: must be "
+                          f"at least twice the step, {2 * opts['step']:g} s (MuJoCo would "
+                          "raise it to that silently)")
     _check_stability(case, opts)
     start = time.perf_counter()
     stepper = Stepper(case, opts)
@@ -139,14 +147,24 @@ def _check_stability(case: Case, opts: dict) -> None:
                           "as 1/n_segments^2)")
 
 
+def _button(case: Case, opts: dict) -> str:
+    """The button as the Result's settings state it."""
+    if case.grip.contact == "none":
+        return "none"
+    if opts["button"] == "point":
+        return "exact point spring at X = X_g (mj_applyFT)"
+    return (f"MuJoCo contact: plunger sphere r = {opts['plunger_radius']:g} m, m = "
+            f"{opts['plunger_mass']:g} kg on a spring slide k_g, frictionless, solref "
+            f"({opts['contact_timeconst']:g} s, 1) on it and the segments' capsules")
+
+
 def _settings(case: Case, opts: dict) -> dict:
     """The solver settings stated in the Result."""
     return {"integrator": "MuJoCo semi-implicit Euler (mj_step1/mj_step2), fixed step",
             "step_s": opts["step"], "adaptive_step": False, "mujoco_version": mujoco.__version__,
             "n_segments": opts["n_segments"], "event_tolerance_s": opts["event_tol"],
             "max_growth": opts["max_growth"],
-            "button": "exact point spring at X = X_g (mj_applyFT)"
-                      if case.grip.contact != "none" else "none",
+            "button": _button(case, opts),
             "forward_motion": "bow force E(l_n - s) on the forward slide (not a prescribed s(t))",
             "events": "t_r shared (prescribed nock path); t_l, t_g located on this chain's "
                       "nock inside the step; contact ends interpolated in the depression",

@@ -34,14 +34,19 @@ SLIDE_X, SLIDE_Y, FIRST_HINGE = 0, 1, 2
 _TINY = 1e-12
 
 
-def mjcf(case: Case, n_segments: int, step: float) -> str:
+def mjcf(case: Case, n_segments: int, step: float, plunger: dict | None = None) -> str:
     """The MJCF text of the chain (module docstring) with the semi-implicit Euler integrator at
-    ``step`` [s]."""
+    ``step`` [s]; with ``plunger`` ({radius [m], mass [kg], timeconst [s]}), MuJoCo's contact
+    button of :func:`plunger_body` (contacts and constraints on; the segments get capsules of
+    the arrow's radius that touch only the plunger)."""
     arrow = case.arrow
     h = arrow.length / n_segments
     m = arrow.mass_per_length * h
     rod = f'mass="{m!r}" pos="{h / 2!r} 0 0" diaginertia="{_TINY} {m * h * h / 12!r} ' \
           f'{m * h * h / 12!r}"'
+    capsule = (f'<geom type="capsule" fromto="0 0 0 {h!r} 0 0" '
+               f'size="{arrow.outer_diameter / 2!r}" contype="0" conaffinity="1" condim="1" '
+               f'solref="{plunger["timeconst"]!r} 1"/>' if plunger else "")
     stiffness = arrow.bending_stiffness / h
     body = (f'<body name="head" pos="{h!r} 0 0"><inertial pos="0 0 0" '
             f'mass="{max(arrow.head_mass, _TINY)!r}" diaginertia="{_TINY} {_TINY} {_TINY}"/>'
@@ -53,11 +58,13 @@ def mjcf(case: Case, n_segments: int, step: float) -> str:
             joint = (f'<joint name="y0" type="slide" axis="0 1 0" '
                      f'stiffness="{case.bow.string_stiffness!r}"/>' + joint)
         pos = f"{h!r} 0 0" if k > 1 else "0 0 0"
-        body = f'<body name="seg{k}" pos="{pos}">{joint}<inertial {rod}/>{body}</body>'
+        body = f'<body name="seg{k}" pos="{pos}">{joint}<inertial {rod}/>{capsule}{body}</body>'
     rear = max(arrow.rear_mass, _TINY)
+    flags = '<flag gravity="disable"/>' if plunger else \
+        '<flag contact="disable" constraint="disable" gravity="disable"/>'
     return f"""<mujoco model="arrow">
   <option timestep="{step!r}" integrator="Euler" gravity="0 0 0">
-    <flag contact="disable" constraint="disable" gravity="disable"/>
+    {flags}
   </option>
   <worldbody>
     <body name="slide">
@@ -65,8 +72,31 @@ def mjcf(case: Case, n_segments: int, step: float) -> str:
       <inertial pos="0 0 0" mass="{rear!r}" diaginertia="{_TINY} {_TINY} {_TINY}"/>
       {body}
     </body>
+    {plunger_body(case, **plunger) if plunger else ""}
   </worldbody>
 </mujoco>"""
+
+
+def plunger_body(case: Case, radius: float, mass: float, timeconst: float) -> str:
+    r"""MuJoCo's contact button: a sphere of ``radius`` and ``mass`` on a slide along
+    :math:`\sigma Y` at X = X_g, its joint stiffness :math:`k_g` with the spring's rest
+    :math:`-F_p/k_g` behind the stop (so the stop holds it with the preload), its range
+    [0, 1 m] from the stop (the stop is the joint limit). At rest its surface is at
+    :math:`Y = \sigma (r_a - y_p)` (r_a the arrow's radius): it touches the arrow's capsule when
+    the centre line reaches the point spring's :math:`\sigma Y = -y_p`. Contact and limit are
+    MuJoCo's soft constraints with the time constant ``timeconst`` [s] and damping ratio 1 (the
+    capsules carry the same: MuJoCo averages the two geoms' solref), frictionless (condim 1)."""
+    grip, sigma = case.grip, case.grip.side
+    centre = sigma * (case.arrow.outer_diameter / 2 + radius - grip.button_protrusion)
+    ref = -grip.button_preload / grip.button_stiffness
+    solref = f'solref="{timeconst!r} 1"'
+    return (f'<body name="plunger" pos="{case.grip_position!r} {centre!r} 0">'
+            f'<joint name="plunger" type="slide" axis="0 {sigma} 0" '
+            f'stiffness="{grip.button_stiffness!r}" springref="{ref!r}" limited="true" '
+            f'range="0 1" solreflimit="{timeconst!r} 1"/>'
+            f'<inertial pos="0 0 0" mass="{mass!r}" diaginertia="{_TINY} {_TINY} {_TINY}"/>'
+            f'<geom type="sphere" size="{radius!r}" contype="1" conaffinity="0" condim="1" '
+            f'{solref}/></body>')
 
 
 class Chain:

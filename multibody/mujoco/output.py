@@ -22,7 +22,10 @@ of the button through the sliding of the contact point, each the trapezoidal
 of the step that starts there) and the displacement of its point (for the slide,
 :math:`-R\,Y_x\,\Delta x_\gamma` with :math:`Y_x = \tan\theta_k` per unit X, i.e. the power
 :math:`R \tan\theta_k \dot X`). ``work_axial`` has no counterpart: the axial force is carried by
-the chain's joint reactions. The chain is inextensible: no axial strain or damping.
+the chain's joint reactions. The chain is inextensible: no axial strain or damping. With the
+'mujoco-contact' button, ``button_spring`` is the plunger's spring energy above its rest plus
+its kinetic energy and ``work_slide`` is 0 (the contact force acts on the capsule; MuJoCo's soft
+contact dissipates, so the balance does not close by that loss).
 """
 
 from __future__ import annotations
@@ -123,19 +126,30 @@ def energy(stepper, columns) -> dict:
     else:
         button = np.where(on & (case.grip.contact != "none"),
                           case.grip.button_energy(np.where(on, y_c, 0.0)), 0.0)
-    if on.any() and not on[-1]:
+    if stepper.contact:
+        button = _plunger_energy(stepper, q, v)
+    elif on.any() and not on[-1]:
         # the nock has passed the grip: the button keeps the energy it held at t_g
         last = int(np.flatnonzero(on)[-1])
         button[last + 1:] = button[last]
     theta = chain.angles(q)
     slope = np.where(on, np.tan(theta[np.arange(len(q)), np.maximum(k, 0)]), 0.0)
     x_mat = _contact_velocity_x(chain, q, v, k)
-    power = columns["R"] * slope * x_mat
+    power = columns["R"] * slope * x_mat if not stepper.contact else np.zeros(len(q))
     return {"forward_kinetic": forward, "lateral_kinetic": lateral, "bending": bending,
             "string_spring": string, "button_spring": button,
             "work_E": _work(columns["E"], q[:, SLIDE_X]),
             "work_fingers": _work(np.asarray(stepper.finger), q[:, SLIDE_Y]),
             "work_slide": _work(power, columns["t"])}
+
+
+def _plunger_energy(stepper, q, v) -> np.ndarray:
+    """The mujoco-contact plunger's spring energy above its preloaded rest on the stop plus its
+    kinetic energy [J], per record (its coordinate is the last of qpos)."""
+    grip = stepper.case.grip
+    ref = -grip.button_preload / grip.button_stiffness
+    return (0.5 * grip.button_stiffness * ((q[:, -1] - ref) ** 2 - ref**2)
+            + 0.5 * stepper.opts["plunger_mass"] * v[:, -1] ** 2)
 
 
 def _work(force, position) -> np.ndarray:

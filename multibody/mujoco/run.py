@@ -12,6 +12,10 @@ Between the two, with the state at :math:`t_n`, ``qfrc_applied`` receives
   bilateral: :math:`R = -k_g Y_\gamma` whatever its sign)
   at the material point at :math:`X = X_g` (:meth:`multibody.mujoco.chain.Chain.at_grip`),
   as a force in +Y on that point of its segment (``mj_applyFT``);
+- with the 'mujoco-contact' button instead of the point spring, nothing: MuJoCo's contact of
+  the plunger with the capsules acts in ``mj_step2``, and its Y force on the arrow is read after
+  it (``mj_contactForce``); during the finger release the nock is then put on the path after the
+  step (the fingers' force below does not know the contact's impulse);
 - during the finger release (t < t_r), the fingers' lateral force :math:`F_f` on the nock's Y
   slide that puts the nock on the prescribed path at the step's end,
   :math:`y_{n+1} = y_p(t_{n+1})`: with :math:`a = (y_p(t_{n+1}) - y_n - \Delta t\,\dot y_n)
@@ -72,7 +76,12 @@ class Stepper:
     def __init__(self, case: Case, opts: dict):
         self.case, self.opts = case, opts
         self.chain = Chain(case, opts["n_segments"])
-        self.model = mujoco.MjModel.from_xml_string(mjcf(case, opts["n_segments"], opts["step"]))
+        #: MuJoCo's contact button (chain.plunger_body) instead of the point spring
+        self.contact = opts["button"] == "mujoco-contact" and case.grip.contact != "none"
+        plunger = {"radius": opts["plunger_radius"], "mass": opts["plunger_mass"],
+                   "timeconst": opts["contact_timeconst"]} if self.contact else None
+        self.model = mujoco.MjModel.from_xml_string(mjcf(case, opts["n_segments"], opts["step"],
+                                                         plunger))
         self.data = mujoco.MjData(self.model)
         # a protruding button: the start on the line y = -sigma y_p x / l_n (Case.initial_deflection)
         self.data.qpos[FIRST_HINGE] = math.asin(-case.grip.side * case.grip.button_protrusion
@@ -101,7 +110,7 @@ class Stepper:
         if self.string_on:
             d.qfrc_applied[SLIDE_X] = float(case.bow.force(case.bow.draw_length - s))
         button = 0.0
-        k, y = self._grip_point()
+        k, y = self._grip_point() if not self.contact else (-1, 0.0)
         if k >= 0 and case.grip.contact == "bilateral":
             button = -case.grip.button_stiffness * y
         elif k >= 0 and case.grip.contact == "unilateral":
@@ -141,9 +150,33 @@ class Stepper:
         """One step of length dt from the current state at t; (finger, button force) [N]."""
         self.model.opt.timestep = dt
         mujoco.mj_step1(self.model, self.data)
-        loads = self._loads(t, dt)
+        finger, button = self._loads(t, dt)
         mujoco.mj_step2(self.model, self.data)
-        return loads
+        if self.contact:
+            button = self._contact_force()
+            if finger != 0.0:
+                # the contact's impulse is not in the fingers' force: project onto the path
+                target = self.forward.nock_at(t + dt)
+                self.data.qvel[SLIDE_Y] += (target - self.data.qpos[SLIDE_Y]) / dt
+                self.data.qpos[SLIDE_Y] = target
+        return finger, button
+
+    def _contact_force(self) -> float:
+        """The Y force [N] of MuJoCo's contacts on the arrow in the step just taken (those of
+        the state at its start)."""
+        d, total = self.data, 0.0
+        plunger = self.model.nbody - 1
+        result = np.zeros(6)
+        for i in range(d.ncon):
+            geoms = d.contact.geom[i]
+            bodies = self.model.geom_bodyid[geoms]
+            if plunger not in bodies:
+                continue
+            mujoco.mj_contactForce(self.model, d, i, result)
+            # the force geom1 exerts on geom2 along the frame's normal (from geom1 to geom2)
+            on_second = result[0] * d.contact.frame[i][1]
+            total += on_second if bodies[1] != plunger else -on_second
+        return total
 
     # -- the run --------------------------------------------------------------------------------
     def run(self) -> None:
