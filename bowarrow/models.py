@@ -265,8 +265,10 @@ MUJOCO = _spec(
      "contact_timeconst": Option(4e-6, "s", "time constant of MuJoCo's soft contact and stop "
                                  "(solref, damping ratio 1) of the mujoco-contact button; at "
                                  "least twice the step", "> 0 [s]", _positive)},
+    # min_space: the third free-free mode is 1.7 % off at 6 segments, 4.3 % at 5
+    # (tests/test_mujoco_modes.py); costs from benchmarks/bench_mujoco.py
     space="n_segments", time="step", orders={"space": 2.0, "time": 1.0},
-    step_cost=1e-6, relative_cost=8.0, min_space=8,
+    step_cost=6e-6, relative_cost=7.0, min_space=6,
     supports={"grip.contact": (("unilateral", "bilateral", "none"),
                                ("a point spring; a rigid support at a sliding material point is "
                                 "not implemented in this model; use the fd model")),

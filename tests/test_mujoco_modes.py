@@ -59,6 +59,15 @@ def test_string_spring_frequencies_match_the_exact_equation():
     assert 3.7 <= np.log2(third[0] / third[1]) <= 4.3
 
 
+def test_the_registrys_min_space_resolves_the_first_three_modes_within_2_percent(free_free):
+    from bowarrow import models
+
+    exact = exudyn_exact_frequencies(free_free, 3)
+    n = models.MUJOCO.min_space
+    assert np.abs(bending(free_free, n) / exact - 1).max() < 2e-2       # measured 1.65 %
+    assert np.abs(bending(free_free, n - 1) / exact - 1).max() > 2e-2   # measured 4.3 %
+
+
 def test_the_button_spring_stiffens_the_chain(free_free):
     # the stability limit counts the button: with it the highest frequency is higher
     case = load_case("kooi1998-linear")
