@@ -35,7 +35,7 @@ from bowarrow.case import Case
 from bowarrow.errors import OptionError, SolverError
 from bowarrow.result import Result
 from multibody.mujoco import output
-from multibody.mujoco.chain import FIRST_HINGE, SLIDE_Y, Chain, mjcf
+from multibody.mujoco.chain import FIRST_HINGE, SLIDE_Y, mjcf
 from multibody.mujoco.run import Stepper
 
 __all__ = ["linear_frequencies", "solve"]
@@ -114,7 +114,7 @@ def solve(case: Case, **options) -> Result:
     stepper = Stepper(case, opts)
     stepper.run()
     columns = output.series(stepper)
-    depression = case.grip.depression(Chain.at_grip(stepper.chain, np.asarray(stepper.q))[3])
+    depression = case.grip.depression(stepper.chain.at_grip(np.asarray(stepper.q))[3])
     intervals = output.contact_intervals(columns["t"], columns["R"], depression)
     peaks = [float(np.abs(columns["R"][(columns["t"] >= on) & (columns["t"] <= off)])
                    .max(initial=0.0)) for on, off in intervals]
