@@ -79,3 +79,11 @@ def test_the_plunger_holds_the_button_energy(pair):
 def test_a_time_constant_below_twice_the_step_is_refused():
     with pytest.raises(OptionError, match="contact_timeconst = 2e-06 s: must be at least twice"):
         solve(load_case("kooi1998-linear"), button="mujoco-contact", contact_timeconst=2e-6)
+
+
+def test_an_event_just_after_a_steps_start_is_located():
+    # at 16 segments and 2 us this run's t_g lies 1.1e-8 m (0.2 ns) after a step's start: a
+    # secant step clamped at 1e-3 of the step stalled there ("not located in 40 secant steps")
+    r = solve(load_case("kooi1998-linear"), button="mujoco-contact", n_segments=16, step=2e-6)
+    assert r.series["s"][-1] == pytest.approx(r.case.bow.draw_length, abs=1e-9)
+    assert r.t[-1] - r.t[-2] < 1e-9

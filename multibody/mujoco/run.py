@@ -258,7 +258,7 @@ class Stepper:
         b, fb = dt, float(self.data.qpos[SLIDE_X]) - level
         for _ in range(40):
             tau = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
-            tau = min(max(tau, 1e-3 * dt), dt)
+            tau = min(max(tau, 1e-12 * dt), dt)
             self._restore(start)
             loads = self.advance(t, tau)
             self.counters["event_tries"] += 1
@@ -273,10 +273,14 @@ class Stepper:
 
     # -- state and record -------------------------------------------------------------------------
     def _save(self):
-        return self.data.qpos.copy(), self.data.qvel.copy(), float(self.data.time)
+        """The state to redo a step from: qpos, qvel, time and the constraint solver's warm
+        start (without it a redone step with contacts starts its solver elsewhere)."""
+        d = self.data
+        return d.qpos.copy(), d.qvel.copy(), float(d.time), d.qacc_warmstart.copy()
 
     def _restore(self, state) -> None:
-        self.data.qpos[:], self.data.qvel[:], self.data.time = state[0], state[1], state[2]
+        d = self.data
+        d.qpos[:], d.qvel[:], d.time, d.qacc_warmstart[:] = state
 
     def _record(self, t: float, start, loads) -> None:
         """Record the state at t (``start``, the state before the step just taken, or the
