@@ -94,9 +94,11 @@ class ModelSpec:
         (:mod:`bowarrow.resolution`); 0 for an exact method.
     title : str
         How messages name it ("the Exudyn model").
-    supports : Mapping[str, tuple[tuple, str]]
-        Case values it can represent: case key -> (the allowed values, why others are not);
-        keys not named: any value.
+    supports : Mapping[str, tuple]
+        Case values it can represent: case key -> (the allowed values, why others are not) or
+        (the allowed values, why, exempt) with ``exempt(case) -> bool`` true where the key's
+        value makes no difference to the model (then any value is accepted); keys not named:
+        any value.
     """
 
     name: str
@@ -110,7 +112,7 @@ class ModelSpec:
     relative_cost: float
     title: str
     min_space: int = 0
-    supports: Mapping[str, tuple[tuple, str]] = field(default_factory=dict)
+    supports: Mapping[str, tuple] = field(default_factory=dict)
 
     def defaults(self) -> dict:
         """{option: default}."""
@@ -141,7 +143,9 @@ class ModelSpec:
         ------
         CaseError
             Naming the key, its value and what the model needs."""
-        for key, (allowed, why) in self.supports.items():
+        for key, (allowed, why, *exempt) in self.supports.items():
+            if exempt and exempt[0](case):
+                continue
             section, _, name = key.partition(".")
             value = getattr(getattr(case, section), name)
             if value not in allowed:
@@ -234,7 +238,9 @@ EXUDYN = _spec(
                                "a bilateral rigid support at a sliding material point is not "
                                "representable; use the fd model"),
               "model.axial_force": ((True,), "the ANCF cable always carries the axial force of "
-                                    "the axial inertia")})
+                                    "the axial inertia; without a bow force, "
+                                    "bow.force_curve = 'none', H = 0 and false is accepted",
+                                    lambda case: case.bow.force.kind == "none")})
 
 PEKALSKI = _spec(
     "pekalski", "fd_model.pekalski:solve", "Pekalski's model",

@@ -3,8 +3,10 @@
 import numpy as np
 import pytest
 
+import fd_model.arrow
 import multibody.arrow
 from bowarrow.case_file import load_case
+from bowarrow.errors import CaseError
 
 
 def test_offset_release_and_hinged_head():
@@ -101,3 +103,28 @@ def test_unsettled_contact_switch_is_an_error(monkeypatch):
     monkeypatch.setitem(integrate.DISCONTINUOUS, "maxIterations", 1)
     with pytest.raises(SolverError, match=r"t = .* s .*contact switches did not settle"):
         multibody.arrow.solve(load_case("kooi1998-linear"), button="circle-cable")
+
+
+def _no_bow_force(axial_force):
+    return load_case("kooi1998-linear", {"bow.force_curve": "none", "release.kind": "offset",
+                                         "release.offset": -1e-3, "grip.contact": "none",
+                                         "model.end_time": 5e-3,
+                                         "model.axial_force": axial_force})
+
+
+def test_axial_force_off_is_refused_with_a_bow_force():
+    with pytest.raises(CaseError, match=r"model.axial_force = False .*bow.force_curve = 'none'"):
+        multibody.arrow.solve(load_case("kooi1998-linear", ["model.axial_force=false"]))
+
+
+def test_axial_force_off_is_accepted_without_a_bow_force():
+    """With E = 0 the axial force H = -(rho A (l - x) + m_g) E / m_s vanishes, so the switch
+    makes no difference: the run equals the one with the switch on, and it follows the FD
+    reference's free vibration with H = 0 (Pekalski's offset line, no button) to a small
+    fraction of the offset b = -1 mm."""
+    off = multibody.arrow.solve(_no_bow_force(False))
+    on = multibody.arrow.solve(_no_bow_force(True))
+    assert np.array_equal(off.series["y_nock"], on.series["y_nock"])
+    fd = fd_model.arrow.solve(_no_bow_force(False))
+    y_fd = np.interp(off.t, fd.t, fd.series["y_nock"])
+    assert np.max(np.abs(off.series["y_nock"] - y_fd)) < 1e-2 * 1e-3

@@ -65,7 +65,8 @@ def solve(case: Case, **options) -> Result:
     bowarrow.errors.OptionError
         On an unknown option or a value out of range (n_elements < 1, step <= 0, ...).
     bowarrow.errors.CaseError
-        For what this model cannot represent (grip.contact = 'rigid', model.axial_force = false;
+        For what this model cannot represent (grip.contact = 'rigid', model.axial_force = false
+        with a bow force;
         with button = 'circle-cable': a bilateral contact or grip.button_preload > 0).
     bowarrow.errors.SolverError
         Newton failure, an unsettled contact switch, a non-finite state, a nodal |Y| above

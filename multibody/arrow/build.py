@@ -27,7 +27,9 @@ Items (SI units):
 
 Not representable here (raise :class:`bowarrow.errors.CaseError`): ``grip.contact = 'rigid'``
 (Pekalski's bilateral rigid support at a sliding material point) and ``model.axial_force =
-false`` (the ANCF cable always carries the axial force from the axial inertia); with
+false`` with a bow force (the ANCF cable always carries the axial force from the axial inertia;
+without a bow force, ``bow.force_curve = 'none'``, H = -(rho A (l - x) + m_g) E / m_s = 0 and
+the switch makes no difference, so false is accepted); with
 ``button = 'circle-cable'``: ``grip.contact`` other than 'unilateral' and
 ``grip.button_preload`` > 0.
 """
@@ -82,7 +84,7 @@ class Model:
 
 def check_case(case: Case) -> None:
     """Refuse what the Exudyn model cannot represent (:attr:`bowarrow.models.EXUDYN`'s
-    ``supports``: no rigid grip contact, the axial force always on).
+    ``supports``: no rigid grip contact, the axial force on unless there is no bow force).
 
     Raises
     ------
