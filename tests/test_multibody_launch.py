@@ -16,6 +16,7 @@ import multibody.arrow
 from bowarrow.case_file import load_case
 from bowarrow.forward import ForwardMotion
 from bowarrow.result import TIMESERIES_COLUMNS
+from comparisons.studies.code_verification import EXUDYN_ENERGY_TOLERANCE, peak_lateral_energy
 
 
 @pytest.fixture(scope="module")
@@ -126,31 +127,47 @@ def test_newton_failure_is_loud():
         multibody.arrow.solve(load_case("kooi1998-linear"), newton_rtol=1e-20, newton_atol=1e-30)
 
 
+def _relative_residual(result):
+    """max |energy residual| over the peak lateral energy (the report's check)."""
+    return float(np.max(np.abs(result.energy_residual())) / peak_lateral_energy(result))
+
+
 def test_energy_balance_closes_with_the_axial_terms(standard):
     case, result, motion, axial = standard
     # supplied (work of E, fingers, slide) = stored (kinetic, bending, springs) + axial strain
-    # energy + loss to the axial damping. Measured on the standard case: open by at most
-    # 9.9e-5 J (of 22.6 J supplied); 3.6e-4, 9.9e-5, 3.6e-5 J at steps 2e-5, 1e-5, 5e-6 s (a
-    # time-discretisation error). The bound 2e-4 J is below each term it checks: the slide
-    # work 2.4e-3 J, the damping loss 3.0e-3 J, the peak axial strain energy 4.4e-3 J, the
-    # finger work 0.011 J (and the 2.4e-4 J that the finger force recorded as 0 at t_r lost);
-    # leaving any out (or a wrong sign) fails.
-    closed = result.energy_residual()
-    assert np.max(np.abs(closed)) < 2e-4
+    # energy + loss to the axial damping, against the peak lateral energy (0.056 J), the
+    # quantity the balance tests. Measured: 1.8e-3 (1.0e-4 J), reached within the first steps
+    # (the trapezoidal loss to the axial damping under-resolves the axial waves the sudden bow
+    # force excites: 0 with axial_damping = 0) and then flat. The bound 3.5e-3 (2e-4 J) is
+    # below each term it checks: the slide work 2.4e-3 J, the damping loss 3.0e-3 J, the peak
+    # axial strain energy 4.4e-3 J, the finger work 0.011 J; leaving any out (or a wrong sign)
+    # fails.
+    assert _relative_residual(result) < EXUDYN_ENERGY_TOLERANCE == 3.5e-3
     assert result.energy["work_slide"][-1] == pytest.approx(2.4e-3, rel=0.1)
     assert axial["axial_damping_loss"][-1] == pytest.approx(3.0e-3, rel=0.1)
-    assert result.energy["work_fingers"][-1] == pytest.approx(0.0110, rel=0.1)
+    assert result.energy["work_fingers"][-1] == pytest.approx(0.0109, rel=0.1)
     # after t_l the axial strain energy is gone (no bow force): measured 2e-8 J
     assert axial["axial_strain"][-1] < 1e-5 < 1e-3 < axial["axial_strain"].max()
 
 
+def test_finger_work_stops_at_the_release(standard):
+    """The fingers' work is split at t_r: the step after it adds nothing (the trapezoidal rule
+    across the release carried half the force at t_r into that step, 1.2e-4 J, most of the
+    residual's size and of the opposite sign to the rest)."""
+    _, result, _, _ = standard
+    work = result.energy["work_fingers"]
+    k = int(np.flatnonzero(result.t == result.events["t_r"])[0])
+    assert np.all(work[k:] == work[k]) and work[k] > work[k - 1]
+
+
 def test_energy_balance_of_the_soft_arrow():
     # the soft arrow slides along the button under a larger force: work_slide 0.11 J (measured
-    # 0.1107), fifty times the standard case's; the balance still closes to 2e-4 J (measured
-    # 9.9e-5 J), so the slide term is computed right to better than 0.2 %
+    # 0.1107), fifty times the standard case's; the balance still closes to 1.2e-3 of its peak
+    # lateral energy 0.19 J (measured 5.9e-4, 1.1e-4 J), so the slide term is computed right to
+    # better than 0.2 %
     result = multibody.arrow.solve(load_case("easton-1514-soft"))
     assert result.energy["work_slide"][-1] == pytest.approx(0.11, rel=0.05)
-    assert np.max(np.abs(result.energy_residual())) < 2e-4
+    assert _relative_residual(result) < 1.2e-3
 
 
 def test_finger_force_at_release_is_the_fingers_last():

@@ -81,9 +81,18 @@ PEKALSKI_OVERRIDES = {"grip.contact": "none", "model.head": "hinged", "model.axi
 PEKALSKI_LEVELS = {"quick": ((128, 1e-5),), "full": ((32, 4e-5), (64, 2e-5), (128, 1e-5))}
 PEKALSKI_TOLERANCE = 3e-3
 PEKALSKI_MIN_RATIO = 2.5
-#: Energy-balance bounds: FD relative to the peak lateral energy, Exudyn in J.
+#: Energy-balance bounds, relative to the peak lateral energy (FD: of its kinetic and bending
+#: terms; Exudyn: :func:`peak_lateral_energy`).
 FD_ENERGY_TOLERANCE = 1e-5
-EXUDYN_ENERGY_TOLERANCE = 2e-4
+EXUDYN_ENERGY_TOLERANCE = 3.5e-3
+#: The energy of the lateral motion [J], the scale of the Exudyn balance.
+LATERAL_ENERGY = ("lateral_kinetic", "bending", "string_spring", "button_spring")
+
+
+def peak_lateral_energy(result) -> float:
+    """max_t of the sum of :data:`LATERAL_ENERGY` [J] (the forward kinetic energy, orders of
+    magnitude larger, would hide a residual in the lateral motion)."""
+    return float(np.max(np.abs(sum(result.energy[k] for k in LATERAL_ENERGY))))
 
 
 @dataclass(frozen=True)
@@ -398,10 +407,13 @@ def energy_checks(fd_result, exudyn_result) -> list[Check]:
                             f"max |residual| {residual:.3g} J, peak lateral energy {scale:.3g} J"))
     if exudyn_result is not None:
         residual = float(np.abs(exudyn_result.energy_residual()).max())
-        checks.append(Check("exudyn_energy", "exudyn", "Exudyn energy-balance residual, "
-                            "standard case", "J", 0.0, 0.0, EXUDYN_ENERGY_TOLERANCE, residual,
+        scale = peak_lateral_energy(exudyn_result)
+        checks.append(Check("exudyn_energy", "exudyn", "Exudyn energy-balance residual over the "
+                            "peak lateral energy, standard case", "", 0.0, 0.0,
+                            EXUDYN_ENERGY_TOLERANCE, residual / scale,
                             "tests/test_multibody_launch.py", "supplied minus stored, with the "
-                            "axial strain energy and the axial damping's loss"))
+                            f"axial strain energy and the axial damping's loss: max |residual| "
+                            f"{residual:.3g} J, peak lateral energy {scale:.3g} J"))
     return checks
 
 

@@ -85,8 +85,7 @@ def solve(case: Case, **options) -> Result:
     if model.contacts:
         _check_circle_penetration(times, depression, opts["circle_radius"])
     events = _with_contact_events(model, events, times, columns["R"], depression)
-    energy = output.energy(model, times, q, q_t, columns, events["t_l"],
-                           runner.probed.get("finger"))
+    energy = output.energy(model, times, q, q_t, columns, events, runner.probed.get("finger"))
     strain, loss = output.axial_energy(model, times, q, q_t, opts["axial_damping"])
     energy = dict(energy, axial_strain=strain, axial_damping_loss=loss)
     field_y = output.field(model, q)

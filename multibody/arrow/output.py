@@ -22,8 +22,8 @@ and, for the forward part, the rear mass; bending :math:`\tfrac12\int EI\kappa^2
 :math:`k_n y(0)^2/2` (frozen after t_l); button spring: the case's law,
 :math:`\int_0^\delta f` (:meth:`bowarrow.case.Grip.button_energy`, :math:`k_g\delta^2/2`
 without preload) for the unilateral point spring, :math:`R^2/(2 k_g)` otherwise; work of E,
-:math:`\int E \dot s\,dt`, and of the fingers, :math:`\int F_f \dot y(0)\,dt` (trapezoidal;
-F_f = minus the finger constraint's multiplier); work of the button through the sliding of the
+:math:`\int E \dot s\,dt`, and of the fingers, :math:`\int F_f \dot y(0)\,dt` (trapezoidal,
+the step split at t_r: :func:`finger_work`; F_f = minus the finger constraint's multiplier); work of the button through the sliding of the
 contact point, :math:`-\int R\, Y_x(x_\gamma)\, \dot x_\gamma\,dt` with
 :math:`\dot x_\gamma = -\dot X(x_\gamma)/X_x(x_\gamma)` the rate of the material coordinate at
 X = X_g (the point spring's power on the material, :math:`R\dot Y`, is
@@ -148,9 +148,11 @@ def mass_matrix_1d(model) -> np.ndarray:
     return m
 
 
-def energy(model, times, q, q_t, ser, t_l, finger=None) -> dict:
-    """Energy columns (see the module docstring); finger: the fingers' lateral force on the
-    nock [N] per record, if there is a finger release."""
+def energy(model, times, q, q_t, ser, events, finger=None) -> dict:
+    """Energy columns (see the module docstring); events: t_l and t_r [s] (None if not reached);
+    finger: the fingers' lateral force on the nock [N] per record, if there is a finger
+    release."""
+    t_l = events["t_l"]
     case, line = model.case, model.line
     idx = model.ode2_indices()
     qa, va = q[:, idx], q_t[:, idx]
@@ -172,9 +174,22 @@ def energy(model, times, q, q_t, ser, t_l, finger=None) -> dict:
            "work_slide": cumulative_trapezoid(_slide_power(model, qa, va, ser["R"]), times,
                                               initial=0.0)}
     if finger is not None:
-        out["work_fingers"] = cumulative_trapezoid(np.asarray(finger) * va[:, 1], times,
-                                                   initial=0.0)
+        out["work_fingers"] = finger_work(times, np.asarray(finger) * va[:, 1], events["t_r"])
     return out
+
+
+def finger_work(times, power, t_r) -> np.ndarray:
+    r"""The fingers' work :math:`\int_0^t F_f \dot y(0)\,dt` [J] per record: the trapezoidal
+    rule on each step, the step split at the release t_r. ``power`` [W] at the record at t_r is
+    the fingers' last (the left limit, :meth:`multibody.arrow.events.SegmentRunner.record`); the
+    step that starts at t_r has the fingers off at both ends, so its left value is the right
+    limit 0 (as the FD solver splits its step at t_r), not the force at t_r carried half a step
+    on. t_r None: no release in the run."""
+    left = np.asarray(power, dtype=float)[:-1]
+    if t_r is not None:
+        left = np.where(times[:-1] >= t_r, 0.0, left)
+    steps = np.diff(times) * (power[1:] + left) / 2.0
+    return np.concatenate([[0.0], np.cumsum(steps)])
 
 
 def _button_energy(model, qa, force) -> np.ndarray:
