@@ -69,6 +69,9 @@ class PointSpringButton:
         self.side = int(grip.side)
         self.unilateral = grip.contact == "unilateral"
         self.n = centreline.reference.size
+        self._protrusion = float(grip.button_protrusion)
+        # |S2|, |S4| <= 4/27 on [0, 1]: the slope terms' bound, with room for rounding
+        self._slope_bound = 4.0 / 27.0 * centreline.h * (1.0 + 1e-9)
 
     def law(self, y: float):
         """(R [N], dR/dY [N/m]) at the contact point's Y [m]; None off the button (R = 0 with
@@ -82,23 +85,37 @@ class PointSpringButton:
         r, slope = self.grip.button_force(y)
         return None if slope == 0.0 else (r, slope)
 
-    def _weights(self, q):
-        """(e, xi, w) at the contact point, w = (S1, L_e S2, S3, L_e S4); None off the arrow."""
-        where = self.line.material_point_at(q, self.x_button)
-        if where is None:
-            return None
-        e, xi = where
+    def _weights(self, q, e=None):
+        """(e, xi, w) at the contact point, w = (S1, L_e S2, S3, L_e S4); None off the arrow.
+        e: the element at X_g if known (:meth:`Centreline.element_at`)."""
+        if e is None:
+            e = self.line.element_at(q, self.x_button)
+            if e is None:
+                return None
+        xi = self.line.xi_at(q, e, self.x_button)
         h = self.line.h
         s1, s2, s3, s4 = hermite(xi)
         return e, xi, (s1, h * s2, s3, h * s4)
 
+    def _cannot_touch(self, q, e: int) -> bool:
+        """True if the unilateral button's depression sigma Y + y_p is negative everywhere on
+        element e, so that its force is zero wherever the contact point lies: with
+        S1 + S3 = 1, S1, S3 >= 0 and |S2|, |S4| <= 4/27 on [0, 1],
+        sigma Y <= max(sigma y_0, sigma y_1) + 4/27 L_e (|y_0'| + |y_1'|)."""
+        j, side = 4 * e + 1, self.side
+        bound = (max(side * q[j], side * q[j + 4])
+                 + self._slope_bound * (abs(q[j + 2]) + abs(q[j + 6])))
+        return bound + self._protrusion < 0.0
+
     def _force(self, q):
         """(first y index j, R, w) of the generalized force R w on q[j:j+8:2]; None for none.
-        Scalar arithmetic: called every Newton iteration."""
-        st = self._weights(q)
-        if st is None:
+        Scalar arithmetic on a list of floats: called every Newton iteration, so an element that
+        cannot touch the unilateral button (:meth:`_cannot_touch`) skips the search for the
+        contact point."""
+        e = self.line.element_at(q, self.x_button)
+        if e is None or (self.unilateral and self._cannot_touch(q, e)):
             return None
-        e, _, w = st
+        e, _, w = self._weights(q, e)
         j = 4 * e + 1
         # the reference Y and Y' are zero: Y is the interpolated displacement
         y = w[0] * q[j] + w[1] * q[j + 2] + w[2] * q[j + 4] + w[3] * q[j + 6]
@@ -109,25 +126,50 @@ class PointSpringButton:
 
     def contact(self, q):
         """(R [N], material coordinate x_gamma [m], Y [m]) now; (0, nan, nan) off the arrow."""
-        st = self._weights(q)
-        if st is None:
+        where = self.line.material_point_at(q, self.x_button)
+        if where is None:
             return 0.0, np.nan, np.nan
-        e, xi, w = st
-        y = float(np.dot(w, np.asarray(q)[4 * e + 1:4 * e + 8:2]))
+        return self.contact_at(q, *where)
+
+    def contact_at(self, q, e: int, xi: float):
+        """:meth:`contact` with the contact point (element e, local xi) known."""
+        h = self.line.h
+        s1, s2, s3, s4 = hermite(xi)
+        y = float(np.dot((s1, h * s2, s3, h * s4), np.asarray(q)[4 * e + 1:4 * e + 8:2]))
         law = self.law(y)
-        return (0.0 if law is None else law[0]), (e + xi) * self.line.h, y
+        return (0.0 if law is None else law[0]), (e + xi) * h, y
 
     def force(self, q):
         """Generalized force F(q) on all arrow coordinates, an ndarray."""
         return np.array(self.force_list(q))
 
     def force_list(self, q) -> list:
-        """F(q) as a list (what Exudyn converts fastest)."""
+        """F(q) as a list (what Exudyn converts fastest): the arithmetic of :meth:`_force`
+        written out flat on a list of floats, as it runs in every Newton iteration."""
         f = [0.0] * self.n
-        st = self._force(q)
-        if st is not None:
-            j, r, w = st
-            f[j], f[j + 2], f[j + 4], f[j + 6] = r * w[0], r * w[1], r * w[2], r * w[3]
+        q = q.tolist() if isinstance(q, np.ndarray) else q
+        line, x_g = self.line, self.x_button
+        e = line.element_at(q, x_g)
+        if e is None or (self.unilateral and self._cannot_touch(q, e)):
+            return f
+        xi = line.xi_at(q, e, x_g)
+        xi2 = xi * xi
+        xi3 = xi2 * xi
+        h = line.h
+        # w = (S1, L_e S2, S3, L_e S4), multibody.ancf.hermite
+        w0, w1, w2, w3 = 1 - 3 * xi2 + 2 * xi3, h * (xi - 2 * xi2 + xi3), 3 * xi2 - 2 * xi3, \
+            h * (xi3 - xi2)
+        j = 4 * e + 1
+        y = w0 * q[j] + w1 * q[j + 2] + w2 * q[j + 4] + w3 * q[j + 6]
+        if self.unilateral:
+            if not self.side * y + self._protrusion > 0:    # Grip.depression(y) <= 0
+                return f
+            r, slope = self.grip.button_force(y)
+            if slope == 0.0:
+                return f
+        else:
+            r = -self.k * y
+        f[j], f[j + 2], f[j + 4], f[j + 6] = r * w0, r * w1, r * w2, r * w3
         return f
 
     def jacobian(self, q):

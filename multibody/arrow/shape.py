@@ -69,7 +69,8 @@ class Centreline:
         return comp_x, comp_y
 
     def material_point_at(self, q, x_fixed: float):
-        """The material point whose current X equals x_fixed (Newton on the Hermite cubic).
+        """The material point whose current X equals x_fixed (Newton on the Hermite cubic):
+        :meth:`element_at`, then :meth:`xi_at`.
 
         Returns
         -------
@@ -79,39 +80,56 @@ class Centreline:
         Raises
         ------
         bowarrow.errors.SolverError
+            As :meth:`xi_at`.
+        """
+        e = self.element_at(q, x_fixed)
+        return None if e is None else (e, self.xi_at(q, e, x_fixed))
+
+    def element_at(self, q, x_fixed: float):
+        """The element whose nodes' current X enclose x_fixed (X is monotone along the arrow),
+        or None outside the arrow's X range; q: the displacements (a list of floats is fastest).
+        Tries the element of the last call first."""
+        e = self._last_element
+        x_ref = self._x_list
+        if x_ref[e] + q[4 * e] <= x_fixed <= x_ref[e + 1] + q[4 * e + 4]:
+            return e
+        xs = self.x_nodes + np.asarray(q)[0::4]
+        if x_fixed < xs[0] or x_fixed > xs[-1]:
+            return None
+        e = int(np.searchsorted(xs, x_fixed, side="right") - 1)
+        e = min(max(e, 0), self.n_elements - 1)
+        self._last_element = e
+        return e
+
+    def xi_at(self, q, e: int, x_fixed: float) -> float:
+        """The local xi in element e where X(xi) = x_fixed: Newton on the Hermite cubic from the
+        linear guess, stopped at a step below 1e-9 (the error after it is ~ C step^2,
+        C = |X_xixi / (2 X_xi)| < 1e-3 for a nearly straight element: < 1e-21).
+
+        Raises
+        ------
+        bowarrow.errors.SolverError
             If Newton does not converge (|step| < 1e-9) in 20 steps, or ends outside the
             element (xi outside [0, 1] by more than 1e-9; a monotone X along the element,
             X_xi > 0, gives a unique root inside, which Newton from the linear guess finds in
             2-3 steps).
         """
-        e = self._last_element
-        x_ref = self._x_list
-        x0 = x_ref[e] + q[4 * e]
-        x1 = x_ref[e + 1] + q[4 * e + 4]
-        if not x0 <= x_fixed <= x1:       # not in the element of the last call: search
-            xs = self.x_nodes + np.asarray(q)[0::4]
-            if x_fixed < xs[0] or x_fixed > xs[-1]:
-                return None
-            e = int(np.searchsorted(xs, x_fixed, side="right") - 1)
-            e = min(max(e, 0), self.n_elements - 1)
-            self._last_element = e
-            x0 = x_ref[e] + q[4 * e]
-            x1 = x_ref[e + 1] + q[4 * e + 4]
-        x0, x1 = float(x0), float(x1)
+        x0 = float(self._x_list[e] + q[4 * e])
+        x1 = float(self._x_list[e + 1] + q[4 * e + 4])
         h = self.h
         s0 = h * (1.0 + float(q[4 * e + 2]))      # L_e * x' at both nodes
         s1 = h * (1.0 + float(q[4 * e + 6]))
         xi = (x_fixed - x0) / (x1 - x0)
         for _ in range(20):
-            w0, w1, w2, w3 = hermite(xi)
-            d0, d1, d2, d3 = hermite_d1(xi)
-            step = ((w0 * x0 + w1 * s0 + w2 * x1 + w3 * s1 - x_fixed)
-                    / (d0 * x0 + d1 * s0 + d2 * x1 + d3 * s1))
+            # the shape functions of multibody.ancf.hermite and hermite_d1, inlined (this runs
+            # in every Newton iteration of the solver)
+            xi2 = xi * xi
+            xi3 = xi2 * xi
+            step = (((1 - 3 * xi2 + 2 * xi3) * x0 + (xi - 2 * xi2 + xi3) * s0
+                     + (3 * xi2 - 2 * xi3) * x1 + (xi3 - xi2) * s1 - x_fixed)
+                    / ((6 * xi2 - 6 * xi) * x0 + (1 - 4 * xi + 3 * xi2) * s0
+                       + (6 * xi - 6 * xi2) * x1 + (3 * xi2 - 2 * xi) * s1))
             xi -= step
-            # Newton's error after a step is ~ C step^2, C = |X_xixi / (2 X_xi)| < 1e-3 for a
-            # nearly straight element: a step below 1e-9 leaves < 1e-21, so stop there (one
-            # iteration fewer than waiting for a round-off-sized step; this runs every Newton
-            # iteration of the solver)
             if abs(step) < 1e-9:
                 break
         else:
@@ -120,4 +138,4 @@ class Centreline:
         if not -1e-9 <= xi <= 1 + 1e-9:
             raise SolverError(f"the material point at X = {x_fixed:g} m: Newton in element {e} "
                               f"gave xi = {xi:.6g} outside [0, 1] (the element folds back?)")
-        return e, min(max(xi, 0.0), 1.0)
+        return min(max(xi, 0.0), 1.0)
