@@ -2,6 +2,7 @@
 contact-interval ends are interpolated between records, and its spectral-radius option reaches
 Exudyn's integrator."""
 
+import exudyn as exu
 import numpy as np
 import pytest
 
@@ -30,27 +31,30 @@ def test_the_spectral_radius_reaches_the_integrator():
     assert not np.array_equal(a.series["y_nock"], b.series["y_nock"])
 
 
-def test_the_string_acts_until_t_l_and_not_one_evaluation_after(monkeypatch):
-    """Every evaluation of the nock element's force from the end of the first step after the
-    located t_l on has the string off (no bow force, no lateral spring); before t_l the spring
-    pulls. (Between t_l and t_l + step only the event search's trial steps, which start before
-    t_l, evaluate with the string on; the first accepted step after t_l ends at t_l + step.) A
-    string left on for one more step would act at t_l + step."""
-    from multibody.arrow.nock import NockElement
+def test_the_string_acts_until_t_l_and_not_one_step_after(monkeypatch):
+    """The string's springs (bow force and lateral spring, native connectors) are on at every
+    record before the located t_l and off at every one from t_l + step on (between the two only
+    the event search's trial steps, which start before t_l and are discarded, record with the
+    springs on); before t_l the lateral spring pulls. A string left on for one more step would
+    still be on at t_l + step."""
+    from multibody.arrow.events import SegmentRunner
 
     seen = []
-    original = NockElement.force_user_function
+    original = SegmentRunner.record
 
-    def recording(self, mbs, t, item, q, q_t):
-        force = original(self, mbs, t, item, q, q_t)
-        seen.append((float(t), float(force[0]), float(force[1])))
-        return force
+    def recording(self, t):
+        original(self, t)
+        mbs, springs = self.model.mbs, self.model.nock.springs
+        on = [bool(mbs.GetObjectParameter(s, "activeConnector")) for s in springs.values()]
+        pull = float(mbs.GetObjectOutput(springs["string"], exu.OutputVariableType.Force))
+        seen.append((float(t), on, pull))
 
-    monkeypatch.setattr(NockElement, "force_user_function", recording)
+    monkeypatch.setattr(SegmentRunner, "record", recording)
     step = 4e-5
     result = multibody.arrow.solve(load_case("kooi1998-linear"), n_elements=4, step=step)
     t_l = result.events["t_l"]
-    after = [(t, e, f) for t, e, f in seen if t >= t_l + step * (1 - 1e-9)]
-    before = [(t, e, f) for t, e, f in seen if t < t_l * (1 - 1e-12)]
-    assert after and all(e == 0.0 and f == 0.0 for _, e, f in after)
-    assert before and max(abs(f) for _, _, f in before) > 0.1 and min(e for _, e, _ in before) > 0
+    after = [on for t, on, _ in seen if t >= t_l + step * (1 - 1e-9)]
+    before = [(on, pull) for t, on, pull in seen if t < t_l * (1 - 1e-12)]
+    assert after and not any(any(on) for on in after)
+    assert before and all(all(on) and len(on) == 2 for on, _ in before)
+    assert max(abs(pull) for _, pull in before) > 0.1

@@ -7,8 +7,9 @@ Items (SI units):
   bendingStiffness = EI (case.arrow), axialStiffness = EA = E A from the shaft's geometry
   (``case.arrow.axial_stiffness``), axialDamping = ``axial_damping`` [N s] (default 0);
 - the head: ``ObjectMassPoint2D`` with m_g on the last node;
-- the nock: :class:`multibody.arrow.nock.NockElement` (rear mass on the nock's X only, bow force E(D)
-  in +X, string spring k_n on the nock's Y);
+- the nock: :class:`multibody.arrow.nock.NockElement`, native items (rear mass on the nock's X
+  only, the bow force E(D) in +X as a spring ground - nock X, the string spring k_n on the nock's
+  Y);
 - the finger release (``release.kind = 'finger'``): a ``CoordinateConstraint`` ground - nock Y
   with the offset y(t) = ``ForwardMotion(case).nock_path(t)`` (evaluated on the shared rigid
   s(t)), so its reaction is purely lateral; switched off at t_r;
@@ -134,14 +135,12 @@ def build(case: Case, n_elements: int = 16, axial_damping: float = 0.0, button: 
     motion = ForwardMotion(case)
     model = Model(sc, mbs, case, line, nodes, elements, nock, motion)
     if not with_loads:
-        mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nodes[0]], massMatrix=nock.mass_matrix()))
+        nock.add(mbs, nodes[0], None, with_loads=False)
         mbs.Assemble()
         return model
-    mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nodes[0]], massMatrix=nock.mass_matrix(),
-                                    forceUserFunction=nock.force_user_function,
-                                    jacobianUserFunction=nock.jacobian_user_function))
     ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0, 0, 0]))
     m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
+    nock.add(mbs, nodes[0], m_ground)
     if case.release.kind == "finger":
         model.finger = _finger(mbs, m_ground, motion, nodes[0])
     _initial_line(mbs, case, nodes, line)

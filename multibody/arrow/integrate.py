@@ -141,7 +141,7 @@ def run(case: Case, opts: dict) -> tuple[Model, SegmentRunner, dict, dict]:
     t_l = runner.advance_to_level(case.bow.draw_length - case.bow.brace_height, t_max)
     if t_l is not None:
         events["t_l"] = t_l
-        model.nock.string_on = False
+        model.nock.release()
         t_g = runner.advance_to_level(case.grip_position, t_max)
         events["t_g"] = t_g
         if t_g is None and given_end is None:

@@ -1,35 +1,47 @@
-r"""The nock user element: the rear mass, the bow force and the string's lateral spring.
+r"""The nock: the rear mass, the bow force and the string's lateral spring, as native Exudyn items.
 
-An ``ObjectGenericODE2`` on the nock node (coordinates ``[u_x, u_y, x', y']`` displacements,
-reference position (0, 0)) with the mass matrix :math:`\mathrm{diag}(m_r, 0, 0, 0)` — the rear
-mass m_r = m_s - rho A l - m_g (fletching, nock) moves with the nock axially only — and the
-generalized force
+On the nock node (coordinates ``[u_x, u_y, x', y']``, displacements from the reference position
+(0, 0)):
 
-.. math::
+- the rear mass m_r = m_s - rho A l - m_g (fletching, nock), which moves with the nock axially
+  only: an ``ObjectGenericODE2`` with the mass matrix :math:`\mathrm{diag}(m_r, 0, 0, 0)` and no
+  user function;
+- the string's lateral spring, :math:`F_y = -k_n u_y`: a ``CoordinateSpringDamper`` ground -
+  nock Y with stiffness k_n = ``case.bow.string_stiffness`` [N/m];
+- the bow force :math:`F_x = E(D)`, :math:`D = l_n - u_x`, ``case.bow.force`` [N]: for the linear
+  bow, :math:`E = \eta_k k_{xs} (D - l_0)` while the string is on (D > l_0), a plain
+  ``CoordinateSpringDamper`` ground - nock X with stiffness :math:`\eta_k k_{xs}` and the
+  prescribed offset :math:`l_n - l_0` (Exudyn's spring force on the nock,
+  :math:`-k (u_x - \mathrm{offset})`, is E); for a tabulated bow the same spring with a
+  ``springForceUserFunction`` returning :math:`-E(l_n - u_x)`; no spring without a bow force.
 
-    F = [E(D),\; -k_n u_y,\; 0,\; 0], \qquad D = l_n - u_x,
-
-while the string is on the nock; F = 0 after the string has left (D = l_0, located by
-:class:`multibody.arrow.events.SegmentRunner`; :func:`multibody.arrow.integrate.run` switches
-:attr:`NockElement.string_on`). E(D) is
-``case.bow.force`` [N], k_n = ``case.bow.string_stiffness`` [N/m]. Jacobian of Exudyn's left-hand
-side (-F): :math:`f_{ODE2}\,\mathrm{diag}(E'(D), k_n, 0, 0)`.
+Both springs act while the string is on the nock and are switched off (``activeConnector``) when
+it leaves, at D = l_0, located by :class:`multibody.arrow.events.SegmentRunner`
+(:meth:`NockElement.release`, called by :func:`multibody.arrow.integrate.run`).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from exudyn.itemInterface import CoordinateSpringDamper, MarkerNodeCoordinate, ObjectGenericODE2
 
 from bowarrow.case import Case
 
 
 class NockElement:
-    """State and user functions of the nock element.
+    """The nock's items in an Exudyn system.
 
     Parameters
     ----------
     case : Case
-        Uses the bow force, l_n and k_n.
+        Uses the bow force, l_n, l_0, k_n and the rear mass.
+
+    Attributes
+    ----------
+    springs : dict
+        'string' and, with a bow force, 'bow': the connector numbers (after :meth:`add`).
+    string_on : bool
+        True until :meth:`release`.
     """
 
     def __init__(self, case: Case):
@@ -37,33 +49,41 @@ class NockElement:
         self.draw = case.bow.draw_length
         self.k_n = case.bow.string_stiffness
         self.rear_mass = case.arrow.rear_mass
-        #: True until the string leaves the nock.
+        self.springs = {}
         self.string_on = True
+        self._mbs = None
 
     def mass_matrix(self) -> np.ndarray:
         m = np.zeros((4, 4))
         m[0, 0] = self.rear_mass
         return m
 
-    def bow(self, u_x: float) -> float:
-        """E(l_n - u_x) [N] while the string is on, else 0."""
-        return float(self.bow_force(self.draw - u_x)) if self.string_on else 0.0
+    def add(self, mbs, node: int, m_ground: int, with_loads: bool = True) -> None:
+        """Add the rear mass on ``node`` and, with loads, the two springs to the ground marker
+        ``m_ground`` (a coordinate of a ground node)."""
+        mbs.AddObject(ObjectGenericODE2(nodeNumbers=[node], massMatrix=self.mass_matrix()))
+        if not with_loads:
+            return
+        self._mbs = mbs
+        m_x = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=0))
+        m_y = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=1))
+        self.springs["string"] = mbs.AddObject(CoordinateSpringDamper(
+            markerNumbers=[m_ground, m_y], stiffness=self.k_n))
+        force = self.bow_force
+        if force.kind == "linear":
+            self.springs["bow"] = mbs.AddObject(CoordinateSpringDamper(
+                markerNumbers=[m_ground, m_x], stiffness=force.efficiency * force.stiffness,
+                offset=self.draw - force.brace_height))
+        elif force.kind != "none":
+            self.springs["bow"] = mbs.AddObject(CoordinateSpringDamper(
+                markerNumbers=[m_ground, m_x], springForceUserFunction=self._bow_spring))
 
-    def bow_slope(self, u_x: float) -> float:
-        """dE/dD [N/m] (central difference, 1e-7 m) while the string is on, else 0."""
-        if not self.string_on:
-            return 0.0
-        d, h = self.draw - u_x, 1e-7
-        return float(self.bow_force(d + h) - self.bow_force(d - h)) / (2 * h)
+    def _bow_spring(self, mbs, t, item, u_x, v_x, stiffness, damping, offset):
+        """Exudyn's spring force of the tabulated bow: -E(l_n - u_x) [N] (the nock gets +E)."""
+        return -float(self.bow_force(self.draw - u_x))
 
-    def force_user_function(self, mbs, t, item, q, q_t):
-        if not self.string_on:
-            return np.zeros(4)
-        return np.array([self.bow(q[0]), -self.k_n * q[1], 0.0, 0.0])
-
-    def jacobian_user_function(self, mbs, t, item, q, q_t, f_ode2, f_ode2_t):
-        jac = np.zeros((4, 4))
-        if self.string_on:
-            jac[0, 0] = f_ode2 * self.bow_slope(q[0])
-            jac[1, 1] = f_ode2 * self.k_n
-        return jac
+    def release(self) -> None:
+        """The string leaves the nock: both springs off."""
+        for spring in self.springs.values():
+            self._mbs.SetObjectParameter(spring, "activeConnector", False)
+        self.string_on = False
