@@ -173,10 +173,9 @@ class SegmentRunner(SegmentSolver):
         (extrapolated with its velocity and acceleration) within three steps of the level."""
         if self._watch is None:
             return False
-        sd = self.mbs.systemData
-        u = sd.GetODE2Coordinates()[self.nock_x]
-        v = sd.GetODE2Coordinates_t()[self.nock_x]
-        a = sd.GetODE2Coordinates_tt()[self.nock_x]
+        # the state at the step's start, which record() has just read
+        u, v = self.q[-1][self.nock_x], self.q_t[-1][self.nock_x]
+        a = self.mbs.systemData.GetODE2Coordinates_tt()[self.nock_x]
         span = 3 * h   # this step and two more
         return u + v * span + 0.5 * max(a, 0.0) * span**2 >= self._watch
 

@@ -43,6 +43,8 @@ each step), the relative one ``newton_rtol``; a step that meets neither within
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from multibody.ancf import element_shape
@@ -86,8 +88,13 @@ class RoundingFloor:
         for e in range(n_elements):
             block = slice(2 * e, 2 * e + 4)
             self._k[block, block] += k
-        self.indices = np.asarray(indices)
-        self.reference = np.asarray(reference, dtype=float)
+        # per direction (X, Y), the coordinates (r_i, r_i') node by node: [x, y, x', y'] per node
+        # -> rows [x_0, x_0', x_1, ...] and [y_0, y_0', ...]
+        def per_direction(a):
+            return np.asarray(a).reshape(-1, 2, 2).transpose(2, 0, 1).reshape(2, -1)
+
+        self._indices = per_direction(indices)
+        self._reference = per_direction(np.asarray(reference, dtype=float))
 
     @classmethod
     def of(cls, model) -> "RoundingFloor":
@@ -101,7 +108,7 @@ class RoundingFloor:
 
     def bound(self, q) -> float:
         """B(q) [N] for the system's ODE2 displacements q (all of them; the arrow's are picked)."""
-        nodal = np.abs(self.reference + np.asarray(q)[self.indices]).reshape(-1, 2, 2)
-        # nodal[node, (position, slope), (X, Y)] -> per direction, coordinates (r_i, r_i') in order
-        per_direction = nodal.transpose(2, 0, 1).reshape(2, -1)
-        return EPS * float(np.linalg.norm(per_direction @ self._k.T))
+        per_direction = np.abs(self._reference + np.asarray(q)[self._indices])
+        # the 2-norm of all entries (numpy.linalg.norm's arithmetic, without its overhead)
+        k_q = (per_direction @ self._k.T).ravel()
+        return EPS * math.sqrt(k_q.dot(k_q))
