@@ -8,7 +8,7 @@ no Exudyn knowledge. Modules:
 - :mod:`multibody.arrow.shape`: the Hermite centre line of the ANCF elements;
 - :mod:`multibody.arrow.button`: the exact point-spring button (user element), unilateral with the
   case's pressure-button law (``Grip.button_force``: preload, protrusion, stop) or bilateral;
-- :mod:`multibody.arrow.nock`: rear mass, bow force and string spring at the nock (user element);
+- :mod:`multibody.arrow.nock`: rear mass, bow force and string spring at the nock (native items);
 - :mod:`multibody.arrow.build`: the system; :mod:`multibody.arrow.modes`: free-free eigenfrequencies.
 
 Events: t_r is the shared forward motion's (the nock path is prescribed in time on the shared
@@ -81,11 +81,12 @@ def solve(case: Case, **options) -> Result:
     model, runner, events, counters = run(case, opts)
     times, q, q_t = np.asarray(runner.times), np.asarray(runner.q), np.asarray(runner.q_t)
     force = np.asarray(runner.probed["R"]) if model.contacts else None
-    columns, depression = output.series(model, times, q, q_t, events, force)
+    columns, depression, points = output.series(model, times, q, q_t, events, force)
     if model.contacts:
         _check_circle_penetration(times, depression, opts["circle_radius"])
     events = _with_contact_events(model, events, times, columns["R"], depression)
-    energy = output.energy(model, times, q, q_t, columns, events, runner.probed.get("finger"))
+    energy = output.energy(model, times, q, q_t, columns, events, points,
+                           runner.probed.get("finger"))
     strain, loss = output.axial_energy(model, times, q, q_t, opts["axial_damping"])
     energy = dict(energy, axial_strain=strain, axial_damping_loss=loss)
     field_y = output.field(model, q)

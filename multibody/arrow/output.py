@@ -41,6 +41,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 
+from bowarrow.errors import SolverError
 from bowarrow.result import material_grid
 
 from multibody.ancf import hermite, hermite_d1, hermite_d2
@@ -54,9 +55,10 @@ _AXIAL_W = 0.5 * _AXIAL_W
 
 
 def series(model, times, q, q_t, events, contact_force=None):
-    """The columns of ``TIMESERIES_COLUMNS`` and the depression delta = sigma*Y + y_p at the
-    button (``Grip.depression``, > 0 in contact; NaN off the arrow); contact_force: R per record
-    for the 'circle-cable' button."""
+    """The columns of ``TIMESERIES_COLUMNS``, the depression delta = sigma*Y + y_p at the
+    button (``Grip.depression``, > 0 in contact; NaN off the arrow) and the contact points
+    (:func:`contact_points`, for :func:`energy`); contact_force: R per record for the
+    'circle-cable' button."""
     case, line = model.case, model.line
     idx = model.ode2_indices()
     qa, va = q[:, idx], q_t[:, idx]
@@ -71,12 +73,12 @@ def series(model, times, q, q_t, events, contact_force=None):
     r = np.zeros_like(times)
     if model.button is not None:
         for k in np.flatnonzero(on):
-            r[k] = model.button.contact(qa[k])[0]
+            r[k] = model.button.contact_at(qa[k], int(e_c[k]), float(xi_c[k]))[0]
     if contact_force is not None:
         r = np.asarray(contact_force, dtype=float)
     columns = {"t": times, "s": s, "v": v, "v_cm": centre_of_mass_speed(model, va), "E": e,
                "y_nock": qa[:, 1], "y_head": qa[:, -3], "R": r, "x_contact": x_c}
-    return columns, depression
+    return columns, depression, (e_c, xi_c)
 
 
 def field(model, q) -> np.ndarray:
@@ -148,10 +150,10 @@ def mass_matrix_1d(model) -> np.ndarray:
     return m
 
 
-def energy(model, times, q, q_t, ser, events, finger=None) -> dict:
+def energy(model, times, q, q_t, ser, events, points, finger=None) -> dict:
     """Energy columns (see the module docstring); events: t_l and t_r [s] (None if not reached);
-    finger: the fingers' lateral force on the nock [N] per record, if there is a finger
-    release."""
+    points: the contact points of :func:`contact_points`; finger: the fingers' lateral force on
+    the nock [N] per record, if there is a finger release."""
     t_l = events["t_l"]
     case, line = model.case, model.line
     idx = model.ode2_indices()
@@ -167,11 +169,11 @@ def energy(model, times, q, q_t, ser, events, finger=None) -> dict:
         after = times > t_l
         if np.any(after):
             string[after] = string[np.argmax(after) - 1]
-    button = _button_energy(model, qa, ser["R"])
+    button = _button_energy(model, qa, ser["R"], points)
     work = cumulative_trapezoid(ser["E"] * ser["v"], times, initial=0.0)
     out = {"forward_kinetic": forward, "lateral_kinetic": lateral, "bending": bending,
            "string_spring": string, "button_spring": button, "work_E": work,
-           "work_slide": cumulative_trapezoid(_slide_power(model, qa, va, ser["R"]), times,
+           "work_slide": cumulative_trapezoid(_slide_power(model, qa, va, ser["R"], points), times,
                                               initial=0.0)}
     if finger is not None:
         out["work_fingers"] = finger_work(times, np.asarray(finger) * va[:, 1], events["t_r"])
@@ -192,7 +194,7 @@ def finger_work(times, power, t_r) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(steps)])
 
 
-def _button_energy(model, qa, force) -> np.ndarray:
+def _button_energy(model, qa, force, points) -> np.ndarray:
     """Energy stored in the button [J] per record: the case's law
     (:meth:`bowarrow.case.Grip.button_energy` at the contact point's Y, 0 off the arrow) for the
     unilateral point spring; R^2/(2 k_g) for the bilateral one and the 'circle-cable' button
@@ -202,7 +204,7 @@ def _button_energy(model, qa, force) -> np.ndarray:
         return np.zeros(len(qa))
     if model.button is None or grip.contact != "unilateral":
         return force ** 2 / (2 * grip.button_stiffness)
-    e_c, xi_c = contact_points(model, qa)
+    e_c, xi_c = points
     y = _at_contact(model.line, qa, e_c, xi_c)[1]
     return np.where(e_c >= 0, grip.button_energy(y), 0.0)
 
@@ -226,13 +228,55 @@ def _bending(line, qa, ei) -> np.ndarray:
 
 
 def contact_points(model, qa):
-    """(element, xi) of the material point at X = X_g per record; element -1 off the arrow."""
-    e_c, xi_c = np.full(len(qa), -1), np.zeros(len(qa))
-    for k, qk in enumerate(qa):
-        where = model.line.material_point_at(qk, model.case.grip_position)
-        if where is not None:
-            e_c[k], xi_c[k] = where
-    return e_c, xi_c
+    """(element, xi) of the material point at X = X_g per record; element -1 off the arrow.
+
+    The arithmetic of :meth:`multibody.arrow.shape.Centreline.material_point_at` on all records
+    at once: the element whose nodes' X enclose X_g, then Newton on the Hermite cubic from the
+    linear guess, each record stopped at its first step below 1e-9 (so each xi is the scalar
+    search's, bit for bit).
+
+    Raises
+    ------
+    bowarrow.errors.SolverError
+        As :meth:`~multibody.arrow.shape.Centreline.xi_at`, naming the record's element.
+    """
+    line, x_g = model.line, model.case.grip_position
+    xs = line.x_nodes + qa[:, 0::4]                                # (T, N+1)
+    on = (xs[:, 0] <= x_g) & (x_g <= xs[:, -1])
+    e = np.clip(np.sum(xs <= x_g, axis=1) - 1, 0, line.n_elements - 1)   # X is monotone
+    rows = np.arange(len(qa))
+    x0, x1 = xs[rows, e], xs[rows, e + 1]
+    s0 = line.h * (1.0 + qa[rows, 4 * e + 2])
+    s1 = line.h * (1.0 + qa[rows, 4 * e + 6])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        xi = _newton_xi((x_g - x0) / (x1 - x0), x0, s0, x1, s1, x_g, on)
+    return np.where(on, e, -1), np.where(on, np.clip(xi, 0.0, 1.0), 0.0)
+
+
+def _newton_xi(xi, x0, s0, x1, s1, x_g, active):
+    """Newton on X(xi) = x_g per record (the records of ``active``), as the scalar
+    :meth:`~multibody.arrow.shape.Centreline.xi_at`."""
+    on, active = active, active.copy()
+    for _ in range(20):
+        if not active.any():
+            break
+        xi2 = xi * xi
+        xi3 = xi2 * xi
+        step = (((1 - 3 * xi2 + 2 * xi3) * x0 + (xi - 2 * xi2 + xi3) * s0
+                 + (3 * xi2 - 2 * xi3) * x1 + (xi3 - xi2) * s1 - x_g)
+                / ((6 * xi2 - 6 * xi) * x0 + (1 - 4 * xi + 3 * xi2) * s0
+                   + (6 * xi - 6 * xi2) * x1 + (3 * xi2 - 2 * xi) * s1))
+        xi = np.where(active, xi - step, xi)
+        active &= ~(np.abs(step) < 1e-9)
+    else:
+        if active.any():
+            raise SolverError(f"the material point at X = {x_g:g} m was not found in 20 Newton "
+                              f"steps at record {int(np.argmax(active))}")
+    bad = (xi < -1e-9) | (xi > 1 + 1e-9)
+    if np.any(bad & on):
+        raise SolverError(f"the material point at X = {x_g:g} m: Newton gave xi = "
+                          f"{xi[np.argmax(bad)]:.6g} outside [0, 1] (the element folds back?)")
+    return xi
 
 
 def _at_contact(line, qa, e_c, xi_c, derivative=0, offset=None):
@@ -249,10 +293,10 @@ def _at_contact(line, qa, e_c, xi_c, derivative=0, offset=None):
             np.where(on, np.einsum("it,ti->t", w, cy), 0.0))
 
 
-def _slide_power(model, qa, va, force) -> np.ndarray:
+def _slide_power(model, qa, va, force, points) -> np.ndarray:
     """-R Y_x(x_gamma) dx_gamma/dt = R Y_x X_t / X_x per record [W]; 0 off the arrow."""
     line = model.line
-    e_c, xi_c = contact_points(model, qa)
+    e_c, xi_c = points
     x_x, y_x = _at_contact(line, qa, e_c, xi_c, 1, offset=line.reference)
     x_t, _ = _at_contact(line, va, e_c, xi_c)
     return np.where(e_c >= 0, force * y_x * x_t / np.where(e_c >= 0, x_x, 1.0), 0.0)
