@@ -91,6 +91,10 @@ class SegmentRunner(SegmentSolver):
         #: Newton's absolute tolerance of the coming step [N] (last set from the floor)
         self.atol = settings.timeIntegration.newton.absoluteTolerance
         self.atol_range = [math.inf, 0.0]   # smallest and largest absolute tolerance set [N]
+        # the Newton settings of the segments and of the running segment's solver (references
+        # into Exudyn's objects, written before every step)
+        self._newton = settings.timeIntegration.newton
+        self._solver = self._solver_newton = None
 
     # -- state ----------------------------------------------------------------------------------
     def nock(self):
@@ -107,12 +111,16 @@ class SegmentRunner(SegmentSolver):
             self.atol = self.atol_factor * self.floor.bound(q)
             # Exudyn's solver copies the Newton settings when a segment starts: set its copy
             # (for the coming step) and the settings (for the next segment)
-            self.settings.timeIntegration.newton.absoluteTolerance = self.atol
+            self._newton.absoluteTolerance = self.atol
             solver = self.mbs.sys.get("dynamicSolver")
             if solver is not None:
-                solver.newton.absoluteTolerance = self.atol
-            self.atol_range = [min(self.atol_range[0], self.atol),
-                               max(self.atol_range[1], self.atol)]
+                if solver is not self._solver:      # a new segment's solver: its copy
+                    self._solver, self._solver_newton = solver, solver.newton
+                self._solver_newton.absoluteTolerance = self.atol
+            if self.atol < self.atol_range[0]:
+                self.atol_range[0] = self.atol
+            if self.atol > self.atol_range[1]:
+                self.atol_range[1] = self.atol
         if self.times and abs(self.times[-1] - t) <= TIME_EPS:
             # a segment's start, recorded already as the previous one's end: the state is the
             # same, the probes keep the values from before the switch (the finger force at t_r
@@ -130,7 +138,7 @@ class SegmentRunner(SegmentSolver):
         """Trip the growth guard if a nodal |Y| exceeds the limit or is not finite (see the class
         docstring)."""
         y = np.abs(q[self._y_index])
-        peak = float(np.max(y))
+        peak = float(y.max())
         if peak > self.limit and q[self.nock_x] >= self.model.case.grip_position:   # free
             peak = float(np.max(np.abs(relative_to_rigid_motion(self.model.line.x_nodes,
                                                                 q[self._y_index]))))
