@@ -77,10 +77,15 @@ class Model:
     button: PointSpringButton | None = None
     contacts: list = field(default_factory=list)   #: circle-cable contact objects
     settings: dict = field(default_factory=dict)
+    _indices: np.ndarray | None = field(default=None, repr=False)
 
     def ode2_indices(self) -> np.ndarray:
-        """Global ODE2 indices of the arrow's nodal coordinates, node by node."""
-        return np.concatenate([np.arange(4) + self.mbs.GetNodeODE2Index(n) for n in self.nodes])
+        """Global ODE2 indices of the arrow's nodal coordinates, node by node (read from the
+        assembled system once; a copy)."""
+        if self._indices is None:
+            self._indices = np.concatenate([np.arange(4) + self.mbs.GetNodeODE2Index(n)
+                                            for n in self.nodes])
+        return self._indices.copy()
 
 
 def check_case(case: Case) -> None:
