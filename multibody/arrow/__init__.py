@@ -31,7 +31,8 @@ from bowarrow.result import Result
 from bowarrow.validity import excitation_amplitude
 
 from multibody.arrow import output
-from multibody.arrow.integrate import DEFAULTS, DISCONTINUOUS, check_options, run
+from multibody.arrow.integrate import (DEFAULTS, DISCONTINUOUS, NEWTON_CONTRACTIVITY,
+                                       check_options, run)
 
 __all__ = ["DEFAULTS", "solve"]
 
@@ -125,6 +126,7 @@ def _settings(case: Case, opts: dict, model) -> dict:
             "spectral_radius": opts["spectral_radius"], "step_s": opts["step"],
             "adaptive_step": False, "newton": "modified" if opts["modified_newton"] else "full",
             "newton_relative_tolerance": opts["newton_rtol"],
+            "modified_newton_contractivity": NEWTON_CONTRACTIVITY,
             "newton_absolute_tolerance": f"{opts['newton_atol']:g} x B(q), the residual's "
                                          "rounding bound eps |||K| |q|||_2 at each step's start "
                                          "(multibody.arrow.tolerance)",

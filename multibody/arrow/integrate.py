@@ -3,8 +3,9 @@ r"""Solver settings, the run in event-bounded segments, and the failure checks.
 Method: Exudyn's implicit generalized-alpha integrator (``SolveDynamic``, index-3 constraints)
 with spectral radius ``spectral_radius`` (0.8), a fixed nominal step ``step`` [s], shortened only
 where a segment must end at an event (:mod:`multibody.arrow.events`), Newton modified (Jacobian
-kept between iterations, the default) or full, at most ``newton_max_iterations`` iterations a
-step. Convergence (:mod:`multibody.arrow.tolerance`): Exudyn's test r / r_0 <= ``newton_rtol``
+kept between iterations while each shrinks the residual at least by
+:data:`NEWTON_CONTRACTIVITY`, the default) or full, at most ``newton_max_iterations`` iterations
+a step. Convergence (:mod:`multibody.arrow.tolerance`): Exudyn's test r / r_0 <= ``newton_rtol``
 or r <= atol, with the absolute tolerance atol = ``newton_atol`` x B(q) set before every step
 from the accepted state, B the rounding bound of the residual, so that the test scales with the
 problem (elements, stiffness, position) instead of a fixed number below the residual's rounding.
@@ -57,6 +58,14 @@ from multibody.engine import silent_settings, step_count
 #: :data:`bowarrow.models.EXUDYN`).
 DEFAULTS = models.EXUDYN.defaults()
 
+#: Modified Newton keeps its Jacobian while every iteration shrinks the residual at least by this
+#: factor and refreshes it when one does not (Exudyn's ``modifiedNewtonContractivity``, default
+#: 0.5). A Jacobian costs about eight iterations here; kept until the rate is as slow as 0.5 it
+#: makes each step take more iterations (each with a call of the button's Python force) than the
+#: refreshes cost. Only the iterates change: every step still ends at the same tolerances (the
+#: run with 0.1 and with 0.5 differ by Newton's tolerance; ``benchmarks/bench_exudyn.py``).
+NEWTON_CONTRACTIVITY = 0.1
+
 #: Exudyn's iteration on the contact switches of the 'circle-cable' button (its PostNewton step):
 #: a switch that has not settled after ``maxIterations`` fails the step (Exudyn's default,
 #: ignoreMaxIterations = 1 with 5 iterations and tolerance 1, accepts it silently).
@@ -85,6 +94,7 @@ def simulation_settings(opts: dict, end_time: float) -> exu.SimulationSettings:
     ti.adaptiveStep = False
     ti.generalizedAlpha.spectralRadius = opts["spectral_radius"]
     ti.newton.useModifiedNewton = opts["modified_newton"]
+    ti.newton.modifiedNewtonContractivity = NEWTON_CONTRACTIVITY
     ti.newton.relativeTolerance = opts["newton_rtol"]
     ti.newton.maxIterations = opts["newton_max_iterations"]
     # the absolute tolerance is set before every step by the runner (newton_atol x B(q))
