@@ -117,10 +117,8 @@ class SegmentRunner(SegmentSolver):
                 if solver is not self._solver:      # a new segment's solver: its copy
                     self._solver, self._solver_newton = solver, solver.newton
                 self._solver_newton.absoluteTolerance = self.atol
-            if self.atol < self.atol_range[0]:
-                self.atol_range[0] = self.atol
-            if self.atol > self.atol_range[1]:
-                self.atol_range[1] = self.atol
+            self.atol_range[0] = min(self.atol_range[0], self.atol)
+            self.atol_range[1] = max(self.atol_range[1], self.atol)
         if self.times and abs(self.times[-1] - t) <= TIME_EPS:
             # a segment's start, recorded already as the previous one's end: the state is the
             # same, the probes keep the values from before the switch (the finger force at t_r
