@@ -97,7 +97,9 @@ class ModelSpec:
     supports : Mapping[str, tuple]
         Case values it can represent: attribute path of the case (a key, or a derived value such
         as ``bow.string_stiffness``) -> (the allowed values, why others are not), or -> (a
-        predicate of the value, what it needs); paths not named: any value.
+        predicate of the value, what it needs); either optionally with a third item
+        ``exempt(case) -> bool``, true where the value makes no difference to the model (then
+        any value is accepted); paths not named: any value.
     """
 
     name: str
@@ -111,7 +113,7 @@ class ModelSpec:
     relative_cost: float
     title: str
     min_space: int = 0
-    supports: Mapping[str, tuple[tuple, str]] = field(default_factory=dict)
+    supports: Mapping[str, tuple] = field(default_factory=dict)
 
     def defaults(self) -> dict:
         """{option: default}."""
@@ -142,7 +144,9 @@ class ModelSpec:
         ------
         CaseError
             Naming the key, its value and what the model needs."""
-        for key, (allowed, why) in self.supports.items():
+        for key, (allowed, why, *exempt) in self.supports.items():
+            if exempt and exempt[0](case):
+                continue
             section, _, name = key.partition(".")
             value = getattr(getattr(case, section), name)
             if callable(allowed) and not allowed(value):
@@ -238,7 +242,9 @@ EXUDYN = _spec(
                                "a bilateral rigid support at a sliding material point is not "
                                "representable; use the fd model"),
               "model.axial_force": ((True,), "the ANCF cable always carries the axial force of "
-                                    "the axial inertia")})
+                                    "the axial inertia; without a bow force, "
+                                    "bow.force_curve = 'none', H = 0 and false is accepted",
+                                    lambda case: case.bow.force.kind == "none")})
 
 MUJOCO = _spec(
     "mujoco", "multibody.mujoco:solve", "the MuJoCo model",

@@ -8,7 +8,7 @@ no Exudyn knowledge. Modules:
 - :mod:`multibody.arrow.shape`: the Hermite centre line of the ANCF elements;
 - :mod:`multibody.arrow.button`: the exact point-spring button (user element), unilateral with the
   case's pressure-button law (``Grip.button_force``: preload, protrusion, stop) or bilateral;
-- :mod:`multibody.arrow.nock`: rear mass, bow force and string spring at the nock (user element);
+- :mod:`multibody.arrow.nock`: rear mass, bow force and string spring at the nock (native items);
 - :mod:`multibody.arrow.build`: the system; :mod:`multibody.arrow.modes`: free-free eigenfrequencies.
 
 Events: t_r is the shared forward motion's (the nock path is prescribed in time on the shared
@@ -31,7 +31,8 @@ from bowarrow.result import Result
 from bowarrow.validity import excitation_amplitude
 
 from multibody.arrow import output
-from multibody.arrow.integrate import DEFAULTS, DISCONTINUOUS, check_options, run
+from multibody.arrow.integrate import (DEFAULTS, DISCONTINUOUS, NEWTON_CONTRACTIVITY,
+                                       check_options, run)
 
 __all__ = ["DEFAULTS", "solve"]
 
@@ -65,7 +66,8 @@ def solve(case: Case, **options) -> Result:
     bowarrow.errors.OptionError
         On an unknown option or a value out of range (n_elements < 1, step <= 0, ...).
     bowarrow.errors.CaseError
-        For what this model cannot represent (grip.contact = 'rigid', model.axial_force = false;
+        For what this model cannot represent (grip.contact = 'rigid', model.axial_force = false
+        with a bow force;
         with button = 'circle-cable': a bilateral contact or grip.button_preload > 0).
     bowarrow.errors.SolverError
         Newton failure, an unsettled contact switch, a non-finite state, a nodal |Y| above
@@ -80,11 +82,11 @@ def solve(case: Case, **options) -> Result:
     model, runner, events, counters = run(case, opts)
     times, q, q_t = np.asarray(runner.times), np.asarray(runner.q), np.asarray(runner.q_t)
     force = np.asarray(runner.probed["R"]) if model.contacts else None
-    columns, depression = output.series(model, times, q, q_t, events, force)
+    columns, depression, points = output.series(model, times, q, q_t, events, force)
     if model.contacts:
         _check_circle_penetration(times, depression, opts["circle_radius"])
     events = _with_contact_events(model, events, times, columns["R"], depression)
-    energy = output.energy(model, times, q, q_t, columns, events["t_l"],
+    energy = output.energy(model, times, q, q_t, columns, events, points,
                            runner.probed.get("finger"))
     strain, loss = output.axial_energy(model, times, q, q_t, opts["axial_damping"])
     energy = dict(energy, axial_strain=strain, axial_damping_loss=loss)
@@ -125,6 +127,7 @@ def _settings(case: Case, opts: dict, model) -> dict:
             "spectral_radius": opts["spectral_radius"], "step_s": opts["step"],
             "adaptive_step": False, "newton": "modified" if opts["modified_newton"] else "full",
             "newton_relative_tolerance": opts["newton_rtol"],
+            "modified_newton_contractivity": NEWTON_CONTRACTIVITY,
             "newton_absolute_tolerance": f"{opts['newton_atol']:g} x B(q), the residual's "
                                          "rounding bound eps |||K| |q|||_2 at each step's start "
                                          "(multibody.arrow.tolerance)",

@@ -7,8 +7,9 @@ Items (SI units):
   bendingStiffness = EI (case.arrow), axialStiffness = EA = E A from the shaft's geometry
   (``case.arrow.axial_stiffness``), axialDamping = ``axial_damping`` [N s] (default 0);
 - the head: ``ObjectMassPoint2D`` with m_g on the last node;
-- the nock: :class:`multibody.arrow.nock.NockElement` (rear mass on the nock's X only, bow force E(D)
-  in +X, string spring k_n on the nock's Y);
+- the nock: :class:`multibody.arrow.nock.NockElement`, native items (rear mass on the nock's X
+  only, the bow force E(D) in +X as a spring ground - nock X, the string spring k_n on the nock's
+  Y);
 - the finger release (``release.kind = 'finger'``): a ``CoordinateConstraint`` ground - nock Y
   with the offset y(t) = ``ForwardMotion(case).nock_path(t)`` (evaluated on the shared rigid
   s(t)), so its reaction is purely lateral; switched off at t_r;
@@ -27,7 +28,9 @@ Items (SI units):
 
 Not representable here (raise :class:`bowarrow.errors.CaseError`): ``grip.contact = 'rigid'``
 (Pekalski's bilateral rigid support at a sliding material point) and ``model.axial_force =
-false`` (the ANCF cable always carries the axial force from the axial inertia); with
+false`` with a bow force (the ANCF cable always carries the axial force from the axial inertia;
+without a bow force, ``bow.force_curve = 'none'``, H = -(rho A (l - x) + m_g) E / m_s = 0 and
+the switch makes no difference, so false is accepted); with
 ``button = 'circle-cable'``: ``grip.contact`` other than 'unilateral' and
 ``grip.button_preload`` > 0.
 """
@@ -74,15 +77,20 @@ class Model:
     button: PointSpringButton | None = None
     contacts: list = field(default_factory=list)   #: circle-cable contact objects
     settings: dict = field(default_factory=dict)
+    _indices: np.ndarray | None = field(default=None, repr=False)
 
     def ode2_indices(self) -> np.ndarray:
-        """Global ODE2 indices of the arrow's nodal coordinates, node by node."""
-        return np.concatenate([np.arange(4) + self.mbs.GetNodeODE2Index(n) for n in self.nodes])
+        """Global ODE2 indices of the arrow's nodal coordinates, node by node (read from the
+        assembled system once; a copy)."""
+        if self._indices is None:
+            self._indices = np.concatenate([np.arange(4) + self.mbs.GetNodeODE2Index(n)
+                                            for n in self.nodes])
+        return self._indices.copy()
 
 
 def check_case(case: Case) -> None:
     """Refuse what the Exudyn model cannot represent (:attr:`bowarrow.models.EXUDYN`'s
-    ``supports``: no rigid grip contact, the axial force always on).
+    ``supports``: no rigid grip contact, the axial force on unless there is no bow force).
 
     Raises
     ------
@@ -132,14 +140,12 @@ def build(case: Case, n_elements: int = 16, axial_damping: float = 0.0, button: 
     motion = ForwardMotion(case)
     model = Model(sc, mbs, case, line, nodes, elements, nock, motion)
     if not with_loads:
-        mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nodes[0]], massMatrix=nock.mass_matrix()))
+        nock.add(mbs, nodes[0], None, with_loads=False)
         mbs.Assemble()
         return model
-    mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nodes[0]], massMatrix=nock.mass_matrix(),
-                                    forceUserFunction=nock.force_user_function,
-                                    jacobianUserFunction=nock.jacobian_user_function))
     ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0, 0, 0]))
     m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
+    nock.add(mbs, nodes[0], m_ground)
     if case.release.kind == "finger":
         model.finger = _finger(mbs, m_ground, motion, nodes[0])
     _initial_line(mbs, case, nodes, line)
