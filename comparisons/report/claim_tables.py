@@ -15,6 +15,7 @@ import numpy as np
 
 from bowarrow import models
 from bowarrow.case_file import load_case
+from bowarrow.errors import OptionError
 from comparisons.studies.metrics import (APPRECIABLE, appreciable_contacts, crossing_time,
                                          path_difference, quantity, seed_claims)
 
@@ -306,4 +307,51 @@ def difference() -> str:
         rest = row["fine_rest_over_U"]
         lines.append(f"| {row['quantity']} | " + " | ".join(_part_cell(row, k) for k in keys)
                      + f" | {'' if not np.isfinite(rest) else f'{rest:.2g}'} |")
+    return "\n".join(lines)
+
+
+# -- speed ----------------------------------------------------------------------------------------
+def _cpu_best(run, repeat: int = 3) -> float:
+    """The least CPU time [s] of ``repeat`` calls of ``run()`` (process time: both cores' load
+    moves wall times more)."""
+    import time
+
+    best = float("inf")
+    for _ in range(repeat):
+        start = time.process_time()
+        run()
+        best = min(best, time.process_time() - start)
+    return best
+
+
+def speed() -> str:
+    """CPU time of one default run of each model on ``kooi1998-linear`` (best of 3, measured in
+    one process, interleaved), relative to FD's: the ratios are the claim; the absolute times
+    are this machine's."""
+    import os
+
+    import fd_model.arrow
+
+    case = load_case(LINEAR)
+    free = load_case(LINEAR, ["grip.contact=none"])
+    runs = {"FD, Python step": lambda: fd_model.arrow.solve(case, compiled=False),
+            "FD, compiled march (numba)": lambda: fd_model.arrow.solve(case, compiled=True),
+            "Exudyn, point-spring button": lambda: models.get("exudyn").solve_function()(case),
+            "Exudyn, no button": lambda: models.get("exudyn").solve_function()(free)}
+    try:
+        mujoco = models.get("mujoco").solve_function()
+        runs["MuJoCo, point-spring button"] = lambda: mujoco(case)
+    except OptionError:                                   # the mujoco extra is not installed
+        pass
+    for run in runs.values():
+        run()                                             # imports, numba's cache, warm-up
+    load = os.getloadavg()[0]
+    times = {name: _cpu_best(run) for name, run in runs.items()}
+    base = times["FD, Python step"]
+    lines = [f"CPU time of one default run on `{LINEAR}`, best of 3, on this machine "
+             f"({os.cpu_count()} cores, load average {load:.1f} at the start):", "",
+             "| run | CPU time [s] | relative to FD (Python step) |", "|---|---|---|"]
+    lines += [f"| {name} | {t:.3f} | {t / base:.2f} |" for name, t in times.items()]
+    overhead = times["Exudyn, point-spring button"] / times["Exudyn, no button"] - 1
+    lines += ["", f"The exact button adds {overhead:.0%} to an Exudyn run without it."]
     return "\n".join(lines)
