@@ -165,7 +165,7 @@ def test_study_stops_before_exudyn_when_the_case_does_not_scale(monkeypatch):
     log = []
     with pytest.raises(OptionError, match="FD linearity; bound 0.0001"):
         Study("kooi1998-linear", PRELOADED, progress=log.append)
-    assert len(log) == 3 and all(line.startswith("fd ") for line in log)
+    assert len(log) == 3 and all(line.split("] ", 1)[-1].startswith("fd ") for line in log)
 
 
 def test_nan_against_a_number_is_a_mismatch(study):

@@ -72,10 +72,12 @@ SI; differences are Exudyn minus FD, lateral ones at the case's y_r.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import time
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -83,11 +85,11 @@ import numpy as np
 from bowarrow import models
 from bowarrow.quantities import QUANTITIES as QUANTITIES_OF_INTEREST
 from bowarrow.case_file import load_case, split_override
-from bowarrow.errors import OptionError
+from bowarrow.errors import CaseError, OptionError, SolverError
 from bowarrow.result import jsonable
 
 from comparisons.studies.convergence import PLANS, QUANTITIES, plan, quantities
-from comparisons.studies.runner import print_progress
+from comparisons.studies.runner import Task, print_progress, run_tasks
 
 #: The scalar quantities: name -> True if lateral (scales with y_r).
 SCALARS = {name: q.lateral for name, q in QUANTITIES_OF_INTEREST.items()}
@@ -160,12 +162,47 @@ def variant(name, overrides, scale: float = 1.0, stiffening: float = 1.0):
 
 def run_record(model: str, case, scale: float, **options) -> dict:
     """Solve; keep the quantities (lateral ones divided by ``scale``) and the two paths."""
-    result = models.get(model).solve_function()(case, **options)
+    return run_record_of(model, models.get(model).solve_function()(case, **options), scale,
+                         **options)
+
+
+def run_record_of(model: str, result, scale: float, **options) -> dict:
+    """The record of :func:`run_record` from a solved ``result``."""
     values = quantities(result)
     values = {k: values[k] / scale if SCALARS[k] else values[k] for k in SCALARS}
     return {"model": model, "scale": scale, "options": options, "values": values,
             "t": np.array(result.t), "wall_time": result.wall_time,
             "paths": {p: np.array(result.series[c]) / scale for p, c in PATHS.items()}}
+
+
+@dataclass(frozen=True)
+class Solved:
+    """A run's record as :func:`comparisons.studies.runner.run_task` takes a solve's return
+    (the record and the result's message), made in the worker."""
+
+    record: dict
+    message: str
+
+
+def solve_record(model: str, scale: float, case, **options) -> Solved:
+    """:func:`run_record` of one variant (a task's solver: ``partial(solve_record, model,
+    scale)``)."""
+    result = models.get(model).solve_function()(case, **options)
+    return Solved(run_record_of(model, result, scale, **options), result.message)
+
+
+def record_of(solved: Solved) -> dict:
+    """The record of a :class:`Solved` (the tasks' ``reduce``)."""
+    return solved.record
+
+
+#: A failed run's error class by name (a task's record names it).
+ERRORS = {"SolverError": SolverError, "CaseError": CaseError, "OptionError": OptionError}
+
+
+def _label(key) -> str:
+    model, scale, stiffening, opts = key
+    return f"{model} scale {scale:g} EA x {stiffening:g}" + (f" {dict(opts)}" if opts else "")
 
 
 def fd_linearity(records) -> float:
@@ -225,11 +262,23 @@ def check_arguments(scales, stiffening, damping, fine: bool, convergence) -> tup
 
 
 class Study:
-    """The runs and the decomposition (see the module docstring)."""
+    """The runs and the decomposition (see the module docstring).
+
+    Parameters
+    ----------
+    executor : concurrent.futures.Executor, optional
+        Runs the solves (:func:`comparisons.studies.runner.run_tasks`; default a process pool
+        with a worker per core), in three rounds: the FD scales (then the linearity check), the
+        fine runs (then the ``convergence`` check), the rest.
+    reuse : dict, optional
+        {(model, scale, stiffening, sorted options): Result} of variants already solved (the
+        report's runs of the case at scale 1 and default resolution), taken instead of solving
+        them again.
+    """
 
     def __init__(self, case_name="kooi1998-linear", overrides=(), scales=SCALES,
                  stiffening=STIFFENING, damping=DAMPING, fine=True, progress=None,
-                 convergence=None):
+                 convergence=None, executor=None, reuse=None):
         scales, damping = check_arguments(scales, stiffening, damping, fine, convergence)
         self.name, self.overrides = case_name, override_items(overrides)
         self.scales, self.stiffening, self.damping = scales, tuple(stiffening), damping
@@ -241,9 +290,9 @@ class Study:
         self.combined_u = reference["combined_u"] if reference else {}
         small = self.linear_scale = scales[1]
         self.runs = {}
+        self.executor, self.reuse = executor, dict(reuse or {})
         start = time.perf_counter()
-        for scale in scales:
-            self._run("fd", scale)
+        self._run_all([("fd", scale, 1.0, {}) for scale in scales])
         self.fd_linearity = fd_linearity([self.run("fd", scale) for scale in scales])
         if not self.fd_linearity <= FD_LINEARITY_BOUND:
             raise OptionError(
@@ -253,19 +302,15 @@ class Study:
                 f"{self.key} (the study scales it and {', '.join(SCALED_WITH_EXCITATION)}), so "
                 "the nonlinear part cannot be measured by scaling")
         if fine:
-            for model in FINE:
-                self._run(model, 1.0, **FINE[model])
+            self._run_all([(m, 1.0, 1.0, FINE[m]) for m in FINE]
+                          + [("exudyn", small, 1.0, FINE["exudyn"])])
             if reference:
                 check_convergence_levels(reference, {m: self.run(m, 1.0, **FINE[m])
                                                      for m in FINE}, convergence)
-            self._run("exudyn", small, **FINE["exudyn"])
-        for scale in scales:
-            self._run("exudyn", scale)
-        for k in self.stiffening:
-            self._run("exudyn", small, k)
-        self._run("fd", small, self.stiffening[-1])
-        for c in self.damping:
-            self._run("exudyn", small, axial_damping=c)
+        self._run_all([("exudyn", scale, 1.0, {}) for scale in scales]
+                      + [("exudyn", small, k, {}) for k in self.stiffening]
+                      + [("fd", small, self.stiffening[-1], {})]
+                      + [("exudyn", small, 1.0, {"axial_damping": c}) for c in self.damping])
         self.wall_time = time.perf_counter() - start
         stiff_fd = self.run("fd", small, self.stiffening[-1])
         base_fd = self.run("fd", small)
@@ -273,14 +318,36 @@ class Study:
             np.array_equal(stiff_fd["paths"][p], base_fd["paths"][p]) for p in PATHS))
         self.rows = [self.decompose(name) for name in list(SCALARS) + list(PATHS)]
 
-    def _run(self, model, scale, stiffening=1.0, **opts) -> None:
-        """Solve the variant and keep its record under the key :meth:`run` reads."""
-        case = variant(self.name, self.overrides, scale, stiffening)
-        rec = run_record(model, case, scale, **opts)
-        rec["stiffening"] = stiffening
-        self.runs[(model, scale, stiffening, tuple(sorted(opts.items())))] = rec
-        self.progress(f"{model} scale {scale:g} EA x {stiffening:g} {opts or ''}: "
-                      f"{rec['wall_time']:.2f} s")
+    def _run_all(self, runs) -> None:
+        """Solve the variants ``runs`` [(model, scale, stiffening, options)] through the
+        executor (:func:`comparisons.studies.runner.run_tasks`; a run in ``reuse``, {the key of
+        :meth:`run`: Result}, is taken from there) and keep each record under its key, in the
+        order given.
+
+        Raises
+        ------
+        SolverError, CaseError, OptionError
+            The first run's, in that order, that failed with one."""
+        keys = [(model, scale, k, tuple(sorted(opts.items()))) for model, scale, k, opts in runs]
+        tasks = [Task(_label(key), functools.partial(solve_record, key[0], key[1]),
+                      dict(case.values), dict(case.provenance), dict(key[3]),
+                      models.get(key[0]).relative_cost)
+                 for key in keys if key not in self.reuse
+                 for case in (variant(self.name, self.overrides, key[1], key[2]),)]
+        done = run_tasks(tasks, record_of, self.executor, progress=self.progress) if tasks else {}
+        for key in keys:
+            if key in self.reuse:
+                rec = dict(run_record_of(key[0], self.reuse[key], key[1], **dict(key[3])),
+                           wall_time=self.reuse[key].wall_time)
+                self.progress(f"{_label(key)}: the report's run")
+            else:
+                rec = done[_label(key)]
+                if rec["status"] != "ok":
+                    raise ERRORS.get(rec["error"], SolverError)(rec["message"])
+                rec = {k: rec[k] for k in ("model", "scale", "options", "values", "t",
+                                           "wall_time", "paths")}
+            rec["stiffening"] = key[2]
+            self.runs[key] = rec
 
     def run(self, model, scale, stiffening=1.0, **opts):
         """The record of one run."""

@@ -74,6 +74,19 @@ def resolve_solver(solver):
     return function
 
 
+def worker_pool(workers: int | None = None) -> ProcessPoolExecutor:
+    """A process pool of ``workers`` (default ``os.cpu_count()``) workers that die with their
+    parent (:func:`bowarrow.interrupt.die_with_parent`), started before it returns.
+
+    The workers are forked here, from the calling thread: the kernel sends a worker its death
+    signal when the thread that forked it ends, so a pool that other threads submit to is made
+    in the main thread."""
+    pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count(),
+                               initializer=interrupt.die_with_parent)
+    pool.submit(int).result()                    # forks every worker (the fork start method)
+    return pool
+
+
 def stop_workers(executor: ProcessPoolExecutor) -> None:
     """Cancel what has not started and terminate the pool's worker processes (their running
     solves are abandoned), then let the pool shut down."""
@@ -139,8 +152,7 @@ def run_tasks(tasks, reduce, executor: Executor | None = None, workers: int | No
         raise ValueError("run_tasks: task labels must be unique")
     own = executor is None
     if own:
-        executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count(),
-                                       initializer=interrupt.die_with_parent)
+        executor = worker_pool(workers)
     records = {}
     try:
         futures = {executor.submit(run_task, task, reduce, failures): task
