@@ -24,9 +24,9 @@ import math
 import os
 import platform
 import shutil
+import sys
 import tempfile
 from dataclasses import KW_ONLY, dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import ClassVar
 
@@ -401,11 +401,29 @@ def write_directory(out: str | Path, fill, marker: str) -> Path:
 def _versions() -> tuple:
     versions = {"python": platform.python_version()}
     for name in ("archers-paradox", "numpy", "scipy", "matplotlib", "exudyn"):
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = None
+        versions[name] = _dist_info_version(name)
     return tuple(versions.items())
+
+
+def _dist_info_version(name: str) -> str | None:
+    """The version in the name of the first ``NAME-VERSION.dist-info`` directory on sys.path
+    (the installed distribution importlib.metadata finds, without importing it and parsing
+    every METADATA file); importlib.metadata where there is none (an egg, a zip)."""
+    prefix = name.replace("-", "_").lower() + "-"
+    for entry in sys.path:
+        try:
+            names = os.listdir(entry or ".")
+        except OSError:
+            continue
+        for found in names:
+            if found.lower().startswith(prefix) and found.endswith(".dist-info"):
+                return found[len(prefix):-len(".dist-info")]
+    from importlib import metadata
+
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return None
 
 
 def package_versions() -> dict:

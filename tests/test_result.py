@@ -12,7 +12,7 @@ import pytest
 
 from bowarrow.errors import SolverError
 from bowarrow.result import (FIELD_POINTS, MANIFEST, TIMESERIES_COLUMNS, Result,
-                             check_output_directory)
+                             check_output_directory, package_versions)
 from synthetic import synthetic_result
 
 
@@ -125,3 +125,15 @@ def test_an_unwritable_output_is_refused_before_any_work(where, tmp_path):
     out = tmp_path / where if not where.startswith("/") else Path(where)
     with pytest.raises(FileExistsError, match="cannot write in"):
         check_output_directory(out, "summary.json")
+
+
+def test_package_versions_are_importlib_metadata_s():
+    """The versions read from the dist-info directories' names are what importlib.metadata
+    reads from their METADATA files."""
+    import platform
+    from importlib import metadata
+
+    versions = package_versions()
+    assert versions.pop("python") == platform.python_version()
+    assert versions == {name: metadata.version(name) for name in versions}
+    assert set(versions) == {"archers-paradox", "numpy", "scipy", "matplotlib", "exudyn"}
