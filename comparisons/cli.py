@@ -40,6 +40,7 @@ plotting and no Exudyn).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import shlex
 import sys
 
@@ -207,13 +208,13 @@ def report_command(args) -> str:
 
 
 def cmd_report(args) -> None:
-    import tempfile
-    from pathlib import Path
-
+    """``paradox report``: the models solved in this process, then the studies through one
+    pool of worker processes (:func:`report_studies`), stopped on any exception."""
     from bowarrow.case_file import load_case
     from bowarrow.result import check_output_directory
     from comparisons.report.verification import (REPORT_MARKER, Failure, default_models,
-                                                  solve_models, write_report)
+                                                  solve_models)
+    from comparisons.studies.runner import stop_workers, worker_pool
 
     case = load_case(args.case, args.set)
     models = (model_names(args.models, registry.MODELS) if args.models
@@ -226,21 +227,85 @@ def cmd_report(args) -> None:
     for model, items in warnings.items():
         if not isinstance(results[model], Failure):
             results[model].settings["resolution_warnings"] = items
-    verification = report_verification(args, results, options)
-    bows = report_bows(case, args.bows, results, options.get("fd", {}))
-    with tempfile.TemporaryDirectory(prefix="paradox-convergence-") as scratch:
-        study = report_convergence(case, args.convergence, results,
-                                   Path(scratch) / "convergence")
-        verdict, difference = report_verdict(args, study, Path(scratch) / "difference")
-        contact = report_contact(case, args.contact, Path(scratch) / "contact", progress,
-                                 models if args.models else None, options)
-        out = write_report(results, args.out, report_command(args), study, case=case,
-                           contact=contact, bows=bows, difference=difference, verdict=verdict,
-                           verification=verification)
+    pool = worker_pool()                 # forked now: the workers have the solvers imported
+    try:
+        with scratch_directory(args.out) as scratch:
+            out = report_studies(args, case, models, options, results, pool, scratch)
+    except BaseException:
+        stop_workers(pool)
+        raise
+    pool.shutdown()
     print(f"wrote {out}/index.html and {out}/index.md")
     if all(isinstance(r, Failure) for r in results.values()):
         raise SolverError(f"every model failed on {case.name}; the report shows why: "
                           f"{out}/index.html")
+
+
+@contextlib.contextmanager
+def scratch_directory(out):
+    """A scratch directory for the studies of a report into ``out``, removed at the end: the
+    hidden sibling ``.NAME.new-PID-scratch-*`` of ``out``, which a later write of ``out``
+    removes if this process was killed (:func:`bowarrow.result.write_directory`)."""
+    import os
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    scratch = Path(tempfile.mkdtemp(prefix=f".{out.name}.new-{os.getpid()}-scratch-",
+                                    dir=out.parent))
+    try:
+        yield scratch
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def report_studies(args, case, models, options, results, pool, scratch):
+    """The studies of ``paradox report`` through ``pool`` and the report written; returns its
+    directory. The contact study runs beside the others (a thread that waits on its pool
+    tasks and has its figures drawn by a worker), the model-difference study reuses the
+    report's runs of the case at scale 1 (:func:`difference_reuse`), figures are drawn in this
+    thread while the pool solves."""
+    import threading
+
+    from comparisons.report.verification import write_report
+
+    contact = {}
+    thread = threading.Thread(target=lambda: contact.update(done=report_contact(
+        case, args.contact, scratch / "contact", progress, models if args.models else None,
+        options, pool)), daemon=True)
+    thread.start()
+    verification = report_verification(args, results, options)
+    bows = report_bows(case, args.bows, results, options.get("fd", {}))
+    study, levels = report_convergence(case, args.convergence, results,
+                                       scratch / "convergence", pool)
+    verdict, difference = report_verdict(args, study, scratch / "difference", pool,
+                                         difference_reuse(results, options, levels))
+    thread.join()
+    return write_report(results, args.out, report_command(args), study, case=case,
+                        contact=contact["done"], bows=bows, difference=difference,
+                        verdict=verdict, verification=verification)
+
+
+def difference_reuse(results: dict, options: dict, convergence=None) -> dict:
+    """The runs the model-difference study would repeat, as its ``reuse``
+    (:class:`comparisons.studies.model_difference.Study`): FD's and Exudyn's of the case itself
+    (scale 1, EA as given) at default resolution among the report's ``results`` (solved with
+    ``options``), and its fine runs among the levels of the quick ``convergence`` study
+    (:class:`comparisons.studies.convergence.ConvergenceStudy`, or None)."""
+    from comparisons.report.verification import Failure
+    from comparisons.studies import model_difference as md
+
+    reuse = {(m, 1.0, 1.0, ()): md.run_record_of(m, r, 1.0) for m, r in results.items()
+             if m in md.FINE and not isinstance(r, Failure) and not options.get(m)}
+    if convergence is not None and convergence.quick and convergence.ratio == 2.0:
+        for level, record in convergence.records.items():
+            fine = md.FINE.get(level.model)
+            if record["status"] == "ok" and level.options() == fine:
+                reuse[(level.model, 1.0, 1.0, tuple(sorted(fine.items())))] = \
+                    md.level_run_record(level.model, record, fine)
+    return reuse
 
 
 def report_verification(args, results: dict, options: dict):
@@ -270,10 +335,11 @@ def report_verification(args, results: dict, options: dict):
     return found
 
 
-def report_convergence(case, mode: str, results: dict, directory):
-    """The convergence study of ``paradox report --convergence MODE`` written into
-    ``directory``: the directory, or the :class:`comparisons.report.section.Status` saying why
-    there is none."""
+def report_convergence(case, mode: str, results: dict, directory, executor=None):
+    """The convergence study of ``paradox report --convergence MODE`` (its levels solved
+    through ``executor``, default a pool of its own) written into ``directory``: (the
+    directory, or the :class:`comparisons.report.section.Status` saying why there is none;
+    the :class:`comparisons.studies.convergence.ConvergenceStudy` or None)."""
     from comparisons.report.convergence import write_study
     from comparisons.report.section import failed, skipped
     from comparisons.report.verification import Failure
@@ -281,22 +347,24 @@ def report_convergence(case, mode: str, results: dict, directory):
 
     solved = {m for m, r in results.items() if not isinstance(r, Failure)}
     if mode == "off":
-        return skipped("--convergence off")
+        return skipped("--convergence off"), None
     if not {"fd", "exudyn"} <= solved:
         return skipped("it needs both fd and exudyn to have solved the case; "
-                       + ", ".join(sorted({"fd", "exudyn"} - solved)) + " did not")
+                       + ", ".join(sorted({"fd", "exudyn"} - solved)) + " did not"), None
     progress(f"convergence study ({mode}) of fd and exudyn ...")
     try:
-        study = run_study(case, "both", quick=mode == "quick", progress=progress)
+        study = run_study(case, "both", quick=mode == "quick", progress=progress,
+                          executor=executor)
     except (SolverError, OptionError, CaseError) as err:
-        return failed(f"the study failed: {err}")
-    return write_study(study, directory)
+        return failed(f"the study failed: {err}"), None
+    return write_study(study, directory), study
 
 
-def report_verdict(args, convergence, directory):
+def report_verdict(args, convergence, directory, executor=None, reuse=None):
     """The three-class verdict of ``paradox report`` and the model-difference study behind it
-    (run against the quick convergence study ``convergence``, written into ``directory``):
-    (verdict or Status, directory or Status)."""
+    (run against the quick convergence study ``convergence`` through ``executor``, with the
+    runs ``reuse`` of :class:`comparisons.studies.model_difference.Study`, written into
+    ``directory``): (verdict or Status, directory or Status)."""
     import json
 
     from comparisons.report import difference as difference_report
@@ -316,7 +384,8 @@ def report_verdict(args, convergence, directory):
                                            "convergence levels (--convergence quick)")
     progress("model-difference study: the known differences of fd and exudyn ...")
     try:
-        study = md.Study(args.case, args.set, convergence=convergence, progress=progress)
+        study = md.Study(args.case, args.set, convergence=convergence, progress=progress,
+                         executor=executor, reuse=reuse)
     except (CaseError, OptionError) as err:
         return three_class(cross), skipped(f"the study does not apply: {err}")
     except SolverError as err:
@@ -324,10 +393,12 @@ def report_verdict(args, convergence, directory):
     return three_class(cross, study.table_rows()), difference_report.write(study, directory)
 
 
-def report_contact(case, mode: str, out, progress, models=None, options: dict | None = None):
+def report_contact(case, mode: str, out, progress, models=None, options: dict | None = None,
+                   executor=None):
     """The contact study for ``paradox report --contact MODE`` (quick, full or off), of the
     report's ``models`` (None: every model of :data:`comparisons.studies.contact.MODELS`) with
-    its ``options`` {model: {key: value}}, written into ``out``.
+    its ``options`` {model: {key: value}}, written into ``out``; its runs and its directory
+    (the figures) are tasks of ``executor`` (default: a pool of its own and this process).
 
     Returns the study directory, or the :class:`comparisons.report.section.Status` saying why
     there is none: skipped (off, no model of the study, or the study could not run: a
@@ -347,8 +418,11 @@ def report_contact(case, mode: str, out, progress, models=None, options: dict | 
     options = {m: dict((options or {}).get(m, {})) for m in models}
     progress(f"contact study ({mode}) of {', '.join(models)} ...")
     try:
-        return write_study(contact.run_study(case, quick=mode == "quick", models=models,
-                                             options=options, progress=progress), out)
+        study = contact.run_study(case, quick=mode == "quick", models=models, options=options,
+                                  progress=progress, executor=executor)
+        if executor is None:
+            return write_study(study, out)
+        return executor.submit(write_study, study, out).result()
     except (CaseError, OptionError, SolverError, OSError) as err:
         return skipped(f"the study could not run: {one_line(err)}")
     except Exception as err:                    # a bug: shown as a failed section, not a crash

@@ -1,6 +1,7 @@
 """Interrupts as a user meets them: Ctrl-C (SIGINT) during an Exudyn solve is an interrupt, not
 a solver failure, and nothing is written; a killed study leaves no worker process behind."""
 
+import os
 import signal
 import subprocess
 import sys
@@ -10,11 +11,19 @@ from pathlib import Path
 import pytest
 
 PARADOX = Path(sys.executable).with_name("paradox")
+ROOT = Path(__file__).resolve().parents[1]
 
 
-def start(argv):
+def environment(**extra) -> dict:
+    """The environment of a command under test: this checkout's code first (the console
+    script's own path would find the installed one)."""
+    path = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+    return dict(os.environ, PYTHONPATH=path, **extra)
+
+
+def start(argv, **extra):
     return subprocess.Popen([str(PARADOX), *argv], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, env=environment(**extra))
 
 
 def wait_for(proc, text, timeout=120.0):
@@ -73,3 +82,29 @@ def test_a_stopped_contact_study_leaves_no_worker_behind(how, tmp_path):
         time.sleep(0.2)
     assert processes_naming(str(out)) == [], "worker processes outlived the command"
     assert not out.exists()
+
+
+def test_a_killed_report_leaves_its_scratch_where_a_rerun_removes_it(tmp_path):
+    """SIGKILL of ``paradox report`` during its studies: no worker outlives it, nothing is left
+    in $TMPDIR, its scratch directory is the hidden sibling of --out that the next write of
+    --out removes, and after a rerun nothing but the report is left."""
+    out, tmpdir = tmp_path / "r", tmp_path / "tmp"
+    tmpdir.mkdir()
+    proc = start(["report", "kooi1998-linear", "--out", str(out), "--contact", "off",
+                  "--bows", "off", "--verification", "off"], TMPDIR=str(tmpdir))
+    wait_for(proc, "convergence study")
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=60)
+    deadline = time.monotonic() + 20
+    while processes_naming(str(out)) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert processes_naming(str(out)) == [], "worker processes outlived the command"
+    assert list(tmpdir.iterdir()) == []
+    assert [p.name.split("-")[0] for p in tmp_path.glob(".r.*")] == [".r.new"]
+    rerun = subprocess.run(
+        [str(PARADOX), "report", "kooi1998-linear", "--out", str(out), "--models", "fd",
+         "--convergence", "off", "--contact", "off", "--bows", "off", "--verification", "off"],
+        capture_output=True, text=True, timeout=300, env=environment(TMPDIR=str(tmpdir)))
+    assert rerun.returncode == 0, rerun.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r", "tmp"]
+    assert list(tmpdir.iterdir()) == []

@@ -205,7 +205,7 @@ def write_report(results: dict, out: str | Path, command: str = "",
 
     def fill(directory: Path) -> None:
         for name, result in ok.items():
-            result.write(directory / name)
+            result.write(directory / name, figure=False)      # the report shows its own
         for name, study in (("convergence", convergence), ("contact", contact),
                             ("difference", difference)):
             if not isinstance(study, Status):

@@ -196,9 +196,10 @@ def quantities(result) -> dict:
 
 def level_record(result) -> dict:
     """What a level keeps of its Result (in the worker; picklable): the quantities, the nock
-    path and the method."""
+    and head paths and the method."""
     return {"quantities": quantities(result), "t": np.array(result.t),
-            "y_nock": np.array(result.series["y_nock"]), "method": dict(result.method)}
+            "y_nock": np.array(result.series["y_nock"]),
+            "y_head": np.array(result.series["y_head"]), "method": dict(result.method)}
 
 
 def path_rms(t_ref, y_ref, t, y) -> float:

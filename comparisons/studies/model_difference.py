@@ -175,6 +175,16 @@ def run_record_of(model: str, result, scale: float, **options) -> dict:
             "paths": {p: np.array(result.series[c]) / scale for p, c in PATHS.items()}}
 
 
+def level_run_record(model: str, level: dict, options: dict) -> dict:
+    """The record of :func:`run_record` (scale 1) from a convergence study's record of the same
+    run (:func:`comparisons.studies.convergence.level_record`: its quantities, times and paths)
+    at the level ``options``."""
+    return {"model": model, "scale": 1.0, "options": dict(options),
+            "values": {k: level["quantities"][k] for k in SCALARS}, "t": level["t"],
+            "wall_time": level["wall_time"],
+            "paths": {p: level[c] for p, c in PATHS.items()}}
+
+
 @dataclass(frozen=True)
 class Solved:
     """A run's record as :func:`comparisons.studies.runner.run_task` takes a solve's return
@@ -271,9 +281,10 @@ class Study:
         with a worker per core), in three rounds: the FD scales (then the linearity check), the
         fine runs (then the ``convergence`` check), the rest.
     reuse : dict, optional
-        {(model, scale, stiffening, sorted options): Result} of variants already solved (the
-        report's runs of the case at scale 1 and default resolution), taken instead of solving
-        them again.
+        {(model, scale, stiffening, sorted options): record} of variants already solved
+        (:func:`run_record_of` of the report's runs of the case at scale 1 and default
+        resolution, :func:`level_run_record` of its convergence study's fine levels), taken
+        instead of solving them again.
     """
 
     def __init__(self, case_name="kooi1998-linear", overrides=(), scales=SCALES,
@@ -321,7 +332,7 @@ class Study:
     def _run_all(self, runs) -> None:
         """Solve the variants ``runs`` [(model, scale, stiffening, options)] through the
         executor (:func:`comparisons.studies.runner.run_tasks`; a run in ``reuse``, {the key of
-        :meth:`run`: Result}, is taken from there) and keep each record under its key, in the
+        :meth:`run`: record}, is taken from there) and keep each record under its key, in the
         order given.
 
         Raises
@@ -337,9 +348,8 @@ class Study:
         done = run_tasks(tasks, record_of, self.executor, progress=self.progress) if tasks else {}
         for key in keys:
             if key in self.reuse:
-                rec = dict(run_record_of(key[0], self.reuse[key], key[1], **dict(key[3])),
-                           wall_time=self.reuse[key].wall_time)
-                self.progress(f"{_label(key)}: the report's run")
+                rec = dict(self.reuse[key])
+                self.progress(f"{_label(key)}: solved already ({rec['wall_time']:.2f} s)")
             else:
                 rec = done[_label(key)]
                 if rec["status"] != "ok":
