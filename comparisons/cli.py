@@ -3,7 +3,7 @@
     paradox cases                          the shipped presets, one line each
     paradox keys                           every valid case key, with its unit
     paradox show CASE [--set K=V ...]      the resolved parameters, units and provenance
-    paradox run CASE --model M --out DIR [--set K=V ...] [--opt K=V ...]
+    paradox run CASE --model M --out DIR [--set K=V ...] [--opt K=V ...] [--no-figures]
                                            solve and write a result directory
     paradox report [CASE] [--out DIR] [--models fd,exudyn] [--set K=V ...] [--opt MODEL.K=V ...]
                    [--convergence quick|full|off] [--contact quick|full|off] [--bows both|off]
@@ -184,7 +184,7 @@ def cmd_run(args) -> None:
     result = solve(case, **options)
     if warnings:
         result.settings["resolution_warnings"] = warnings[args.model]
-    out = result.write(args.out)
+    out = result.write(args.out, figure=not args.no_figures)
     ev = result.events
     print(f"{args.model} on {case.name}: {result.message} ({result.wall_time:.2f} s)")
     print("events [ms]: " + ", ".join(f"{k} = {ev[k] * 1e3:.4f}" for k in ("t_r", "t_f", "t_l", "t_g")
@@ -616,6 +616,9 @@ def add_run(sub) -> None:
     p.add_argument("--out", required=True, help="result directory to write")
     p.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
                    help="resolution or solver option for the model (repeatable)")
+    p.add_argument("--no-figures", action="store_true",
+                   help="write the data files only, no overview.png (matplotlib is then not "
+                        "loaded)")
     _force_argument(p)
     p.set_defaults(func=cmd_run)
 

@@ -61,6 +61,22 @@ def test_run_pekalski_writes_a_self_describing_result_directory(tmp_path, capsys
     assert back.case.provenance["bow.lateral_efficiency"] == "command line (--set)"
 
 
+def test_run_without_figures_writes_the_data_and_loads_no_matplotlib(tmp_path):
+    """``--no-figures``: the result directory without overview.png, and the process never
+    imports matplotlib (run in a fresh interpreter, this checkout's code)."""
+    out = tmp_path / "fd"
+    code = ("import sys\nfrom comparisons.cli import main\n"
+            f"status = main(['run', 'kooi1998-linear', '--model', 'fd', '--out', {str(out)!r}, "
+            "'--no-figures'])\n"
+            "print(status, sorted(m for m in sys.modules if m.split('.')[0] == 'matplotlib'))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=Path(__file__).resolve().parents[1])
+    assert proc.stdout.strip().splitlines()[-1] == "0 []", proc.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["energy.csv", "field.nc",
+                                                     "paradox-manifest.json", "summary.json",
+                                                     "timeseries.csv"]
+
+
 def test_a_bad_solver_option_is_a_user_error(tmp_path, capsys):
     assert main(["run", "pekalski1990", "--model", "pekalski", "--out", str(tmp_path / "p"),
                  "--opt", "n_modes=0"]) == 2
