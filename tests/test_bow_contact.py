@@ -24,7 +24,7 @@ def test_nodes_in_reach_far_behind_in_front_and_beyond_the_tip():
     c = contact(points)
     found = c.contacts(np.zeros(c.size))
     assert [(j, e) for j, e, *_ in found] == [(0, 6)]
-    j, e, xi, g, n, shape = found[0]
+    _, _, xi, g, n, _ = found[0]
     assert xi == pytest.approx(0.3, abs=1e-9) and g == pytest.approx(-0.005, abs=1e-12)
     assert np.allclose(n, [0.0, -1.0])
     assert c.deepest == pytest.approx(0.2, abs=1e-12)
