@@ -272,9 +272,15 @@ def report_studies(args, case, models, options, results, pool, scratch):
     from comparisons.report.verification import write_report
 
     contact = {}
-    thread = threading.Thread(target=lambda: contact.update(done=report_contact(
-        case, args.contact, scratch / "contact", progress, models if args.models else None,
-        options, pool)), daemon=True)
+
+    def contact_study() -> None:
+        try:
+            contact["done"] = report_contact(case, args.contact, scratch / "contact", progress,
+                                             models if args.models else None, options, pool)
+        except BaseException as err:  # noqa: BLE001 (an interrupt: raised in the main thread)
+            contact["error"] = err
+
+    thread = threading.Thread(target=contact_study, daemon=True)
     thread.start()
     verification = report_verification(args, results, options)
     bows = report_bows(case, args.bows, results, options.get("fd", {}))
@@ -283,6 +289,8 @@ def report_studies(args, case, models, options, results, pool, scratch):
     verdict, difference = report_verdict(args, study, scratch / "difference", pool,
                                          difference_reuse(results, options, levels))
     thread.join()
+    if "error" in contact:
+        raise contact["error"]
     return write_report(results, args.out, report_command(args), study, case=case,
                         contact=contact["done"], bows=bows, difference=difference,
                         verdict=verdict, verification=verification)
@@ -427,6 +435,8 @@ def report_contact(case, mode: str, out, progress, models=None, options: dict | 
         return skipped(f"the study could not run: {one_line(err)}")
     except Exception as err:                    # a bug: shown as a failed section, not a crash
         import traceback
+
+        interrupt.raise_if_requested()          # the pool stopped by an interrupt: no bug
 
         progress(traceback.format_exc())
         return failed(f"the study raised {type(err).__name__}: {one_line(err)} (a bug of "

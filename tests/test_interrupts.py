@@ -108,3 +108,23 @@ def test_a_killed_report_leaves_its_scratch_where_a_rerun_removes_it(tmp_path):
     assert rerun.returncode == 0, rerun.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r", "tmp"]
     assert list(tmpdir.iterdir()) == []
+
+
+def test_ctrl_c_during_a_reports_contact_study_is_an_interrupt(tmp_path):
+    """SIGINT while the report's contact study (a thread waiting on the shared pool) runs:
+    exit 130 in one line, no traceback (the stopped pool is no failure of the study), no
+    worker left, nothing written."""
+    out = tmp_path / "r"
+    proc = start(["report", "kooi1998-linear", "--out", str(out), "--models", "fd",
+                  "--convergence", "off", "--bows", "off", "--verification", "off"])
+    wait_for(proc, "contact study of")
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err and "FAILED" not in err
+    deadline = time.monotonic() + 20
+    while processes_naming(str(out)) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert processes_naming(str(out)) == [], "worker processes outlived the command"
+    assert list(tmp_path.iterdir()) == []
