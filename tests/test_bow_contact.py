@@ -1,5 +1,5 @@
 """The string-limb contact search (multibody.bow.contact) on a straight limb, where the gap of
-every node is known: its early-out and its reuse of the last search change nothing."""
+every node is known: what it finds, and that its reuse of earlier searches changes nothing."""
 
 import numpy as np
 import pytest
@@ -31,7 +31,7 @@ def test_nodes_in_reach_far_behind_in_front_and_beyond_the_tip():
     assert c.energy(np.zeros(c.size)) == pytest.approx(0.5 * 1e6 * 0.005**2)
 
 
-def test_no_candidate_no_contact_and_a_node_far_through_still_seen():
+def test_out_of_reach_no_contact_and_a_node_far_through_still_seen():
     """Nodes out of reach in front and beyond the tip: no contact, no penetration; a node far
     behind the belly (through the limb) is no contact but still the deepest penetration."""
     c = contact([(0.55, -0.3), (0.9, 0.001), (0.3, -0.01)])
@@ -41,7 +41,7 @@ def test_no_candidate_no_contact_and_a_node_far_through_still_seen():
 
 
 def test_a_repeated_search_gives_the_same_contacts_and_penetration():
-    """The reuse of the last search for equal coordinates: the same contacts and, after the
+    """The reuse of a search for equal coordinates: the same contacts and, after the
     penetration check resets it, the same deepest penetration; other coordinates are
     searched again."""
     c = contact([(0.6, 0.005), (0.65, 0.2)])

@@ -17,16 +17,9 @@ with it; they change the tangent, not the force).
 
 Energy: :math:`\tfrac12 k_c g^2` per contacting node (:meth:`StringLimbContact.energy`).
 
-Early-out: a node is a candidate only if its nearest sample is within :math:`g_{max} + h` of it
-(the samples are at most h/8 of arc apart, so a node within :math:`g_{max}` of the centre line
-along its normal is a candidate) or it is behind the belly there (:math:`(p - r)\cdot n < 0`
-at the sample: a node far through the limb is still found, for the penetration check), and
-that sample is not an end of the searched arc with the node beyond it along the end's tangent
-(the projection is then clipped to the end, which is excluded). Without a candidate the search stops before the Newton iterations, with no
-contact; otherwise every node is searched as without the early-out. The user functions are
-called with the same coordinates several times (the force, then the Jacobian, of a Newton
-iteration; the energy and the penetration check of an output step): the last search is kept
-and reused for equal coordinates.
+The user functions are called with the same coordinates several times (the force, then the
+Jacobian, of a Newton iteration; the penetration check, then the energy, of an output step):
+the last :data:`REUSED` searches are kept and reused for equal coordinates.
 """
 
 from __future__ import annotations
@@ -34,6 +27,10 @@ from __future__ import annotations
 import numpy as np
 
 from multibody.ancf import element_shape
+
+#: Searches kept for reuse (their coordinates' bytes -> contacts, deepest penetration): more
+#: than the output steps of a release, whose checks and energies are two passes over them.
+REUSED = 4096
 
 
 class StringLimbContact:
@@ -69,8 +66,8 @@ class StringLimbContact:
         self.max_depth = max_depth
         self.deepest = 0.0
         self._xi = np.linspace(0, 1, 9)
-        self._samples, self._slopes, _ = element_shape(self._xi, h)     # (4, 9) each
-        self._last = (None, [], 0.0)        # (q, contacts, deepest penetration) of the last search
+        self._samples = element_shape(self._xi, h)[0]          # (4, 9)
+        self._found = {}            # q.tobytes() -> (contacts, deepest penetration), see REUSED
 
     @property
     def size(self) -> int:
@@ -84,13 +81,15 @@ class StringLimbContact:
 
     def contacts(self, q):
         """[(string node j, element e, xi, gap g, normal n, shape S(xi))] of the penetrating
-        nodes (vectorised over the nodes; the early-out and the reuse of the module
-        docstring)."""
+        nodes (vectorised over the nodes; a search of the same coordinates reused, see the
+        module docstring)."""
         q = np.asarray(q, dtype=float)
-        last_q, found, deepest = self._last
-        if last_q is None or not np.array_equal(q, last_q):
-            found, deepest = self._search(q)
-            self._last = (q.copy(), found, deepest)
+        key = q.tobytes()
+        if key not in self._found:
+            if len(self._found) >= REUSED:
+                del self._found[next(iter(self._found))]         # the oldest
+            self._found[key] = self._search(q)
+        found, deepest = self._found[key]
         self.deepest = max(self.deepest, deepest)
         return found
 
@@ -103,10 +102,7 @@ class StringLimbContact:
         su, sw = cu @ self._samples, cw @ self._samples            # (E, 9)
         dist = ((su.ravel()[None, :] - points[:, :1]) ** 2
                 + (sw.ravel()[None, :] - points[:, 1:]) ** 2)      # (m, E * 9)
-        nearest = np.argmin(dist, axis=1)
-        if not self._candidates(limb, points, (su, sw, cu, cw), dist, nearest).any():
-            return [], 0.0
-        e_local, k = np.divmod(nearest, len(self._xi))
+        e_local, k = np.divmod(np.argmin(dist, axis=1), len(self._xi))
         xi = self._xi[k]
         a_u, a_w = cu[e_local], cw[e_local]                       # (m, 4)
         for _ in range(6):
@@ -132,25 +128,6 @@ class StringLimbContact:
         hit = np.flatnonzero(behind & (g > -self.max_depth))
         return [(int(j), int(lo + e_local[j]), float(xi[j]), float(g[j]), n[j], s[:, j])
                 for j in hit], deepest
-
-    def _candidates(self, limb, points, arc, dist, nearest) -> np.ndarray:
-        """The nodes the search may find in contact or behind the belly (see the early-out of
-        the module docstring): their nearest sample (index ``nearest`` of the squared
-        distances ``dist``; ``arc`` the samples' (u, w) and the elements' coefficients) within
-        max_depth + h or behind the belly there, and not an end of the arc with the node
-        beyond it."""
-        su, sw, cu, cw = arc
-        e, k = np.divmod(nearest, len(self._xi))
-        t_u = np.sum(cu[e] * self._slopes[:, k].T, axis=1)
-        t_w = np.sum(cw[e] * self._slopes[:, k].T, axis=1)
-        behind = ((points[:, 0] - su.ravel()[nearest]) * t_w
-                  - (points[:, 1] - sw.ravel()[nearest]) * t_u) < 0
-        near = dist[np.arange(len(points)), nearest] < (self.max_depth + self.h) ** 2
-        beyond_tip = (nearest == dist.shape[1] - 1) & (
-            np.sum((points - limb[-1, :2]) * limb[-1, 2:], axis=1) >= 0)
-        before_start = (nearest == 0) & (
-            np.sum((points - limb[self.first, :2]) * limb[self.first, 2:], axis=1) <= 0)
-        return (near | behind) & ~beyond_tip & ~before_start
 
     def _b(self, e, n, shape):
         b = np.zeros(self.size)
