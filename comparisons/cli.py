@@ -265,8 +265,8 @@ def report_studies(args, case, models, options, results, pool, scratch):
     """The studies of ``paradox report`` through ``pool`` and the report written; returns its
     directory. The contact study runs beside the others (a thread that waits on its pool
     tasks and has its figures drawn by a worker), the model-difference study reuses the
-    report's runs of the case at scale 1 (:func:`difference_reuse`), figures are drawn in this
-    thread while the pool solves."""
+    report's runs and the convergence study's fine levels (:func:`difference_reuse`), the other
+    figures are drawn in this thread while the pool solves."""
     import threading
 
     from comparisons.report.verification import write_report
