@@ -242,3 +242,23 @@ def test_the_verdict_takes_the_least_squares_uncertainty_from_four_levels_on():
     u3, how3 = sequence_uncertainty(three, "step", "t_l")
     assert how3 == THREE_LEVEL and u3 == three["step"]["gci"]["t_l"].uncertainty
     assert math.isnan(sequence_uncertainty(three, "step", "peak_R")[0])
+
+
+def test_a_known_run_at_the_default_options_is_not_solved_again():
+    """``known``: the level at the model's default options (FD 128 intervals, 1e-5 s) takes
+    its record from the given Result; every other level is solved."""
+    case = load_case("kooi1998-linear")
+    calls = []
+
+    def counting(case, n_intervals, dt):
+        calls.append((n_intervals, dt))
+        return fake_solve(case, n_intervals, dt)
+
+    known = fake_solve(case, 128, 1e-5)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        study = convergence.run_study(case, "fd", executor=pool, progress=lambda text: None,
+                                      solvers={"fd": counting}, known={"fd": known})
+    assert (128, 1e-5) not in calls and len(calls) == len(study.records) - 1
+    record = next(r for lv, r in study.records.items() if lv.options() == {
+        "n_intervals": 128, "dt": 1e-5})
+    assert record["status"] == "ok" and record["quantities"] == convergence.quantities(known)

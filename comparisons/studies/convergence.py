@@ -211,23 +211,43 @@ def path_rms(t_ref, y_ref, t, y) -> float:
 
 # -- the study ---------------------------------------------------------------------------------
 def run_levels(levels, case, executor: Executor | None = None, workers: int | None = None,
-               progress=print_progress, solvers: dict | None = None) -> dict:
+               progress=print_progress, solvers: dict | None = None,
+               known: dict | None = None) -> dict:
     """Solve every level through ``executor`` (:func:`comparisons.studies.runner.run_tasks`, longest
     first); returns {Level: record}, failures included. A level whose solve raises
     :class:`SolverError` or :class:`CaseError` (a case the model cannot represent) is a failed
-    record; ``solvers`` {model: callable} replaces a model's solve function."""
+    record; ``solvers`` {model: callable} replaces a model's solve function; ``known``
+    {model: Result of ``case`` at the model's default options} gives the record of the level
+    with those options (not solved again)."""
     solvers = solvers or {}
     own = executor is None
     if own or isinstance(executor, ProcessPoolExecutor):
         check_picklable(solvers)
     values, provenance = dict(case.values), dict(case.provenance)
     tasks = {lv.label(): lv for lv in levels}
+    done = {lv.label(): known_record(lv, known[lv.model]) for lv in levels
+            if lv.model in (known or {}) and lv.options() == default_options(lv.model)}
     records = run_tasks(
         [Task(label, solvers.get(lv.model, models.get(lv.model).solver), values, provenance,
-              lv.options(), lv.space / lv.step) for label, lv in tasks.items()],
+              lv.options(), lv.space / lv.step) for label, lv in tasks.items()
+         if label not in done],
         level_record, executor, check_workers(workers) if own else None, progress,
         failures=(SolverError, CaseError))
-    return {tasks[label]: {**record, "level": tasks[label]} for label, record in records.items()}
+    records |= done
+    return {tasks[label]: {**records[label], "level": tasks[label]} for label in tasks}
+
+
+def default_options(model: str) -> dict:
+    """The space and time options a model solves with when given none (its registry
+    defaults), as a :class:`Level` gives them."""
+    spec = models.get(model)
+    return {name: spec.options[name].default for name in (spec.space, spec.time)}
+
+
+def known_record(level: Level, result) -> dict:
+    """The record of ``level`` (:func:`level_record`, as a solved task's) from its Result."""
+    return {"label": level.label(), "status": "ok", "error": "", "message": result.message,
+            "wall_time": result.wall_time, **level_record(result)}
 
 
 def formal_order(method: dict, sequence: str, default: float = 2.0) -> float:
@@ -469,7 +489,7 @@ def _level_row(lv: Level, rec: dict, sequences) -> dict:
 def run_study(case, model: str, *, quick: bool = True, executor: Executor | None = None,
               progress=print_progress, workers: int | None = None, ratio: float = 2.0,
               levels: int | None = None, window=DEFAULT_WINDOW, solvers: dict | None = None,
-              coarse: dict | None = None) -> ConvergenceStudy:
+              coarse: dict | None = None, known: dict | None = None) -> ConvergenceStudy:
     """Run a convergence study (:mod:`comparisons.report.convergence` writes it).
 
     Parameters
@@ -490,6 +510,9 @@ def run_study(case, model: str, *, quick: bool = True, executor: Executor | None
     solvers : dict, optional
         {model: solve callable} replacing the models' solve functions (tests, other codes); with
         a process pool (the default) they must survive pickling (module-level functions).
+    known : dict, optional
+        {model: Result of ``case`` solved at the model's default options}: the level with those
+        options is taken from it (:func:`run_levels`), not solved again.
 
     Returns
     -------
@@ -516,7 +539,7 @@ def run_study(case, model: str, *, quick: bool = True, executor: Executor | None
         except Exception:                                      # noqa: BLE001 - estimate only
             pass
     start = time.perf_counter()
-    records = run_levels(unique, case, executor, n_workers, progress, solvers)
+    records = run_levels(unique, case, executor, n_workers, progress, solvers, known)
     analyses = {m: {seq: analyse_sequence(seq, members, records, window)
                     for seq, members in plans[m].items()} for m in names}
     for m, per_seq in analyses.items():
