@@ -269,14 +269,17 @@ def report_studies(args, case, models, options, results, pool, scratch):
     figures are drawn in this thread while the pool solves."""
     import threading
 
-    from comparisons.report.verification import write_report
+    from comparisons.report.verification import Failure, write_report
 
     contact = {}
+    default = {m: r for m, r in results.items() if m in ("fd", "exudyn")
+               and not isinstance(r, Failure) and not options.get(m)}
 
     def contact_study() -> None:
         try:
             contact["done"] = report_contact(case, args.contact, scratch / "contact", progress,
-                                             models if args.models else None, options, pool)
+                                             models if args.models else None, options, pool,
+                                             default)
         except BaseException as err:  # noqa: BLE001 (an interrupt: raised in the main thread)
             contact["error"] = err
 
@@ -285,7 +288,7 @@ def report_studies(args, case, models, options, results, pool, scratch):
     verification = report_verification(args, results, options)
     bows = report_bows(case, args.bows, results, options.get("fd", {}))
     study, levels = report_convergence(case, args.convergence, results,
-                                       scratch / "convergence", pool)
+                                       scratch / "convergence", pool, default)
     verdict, difference = report_verdict(args, study, scratch / "difference", pool,
                                          difference_reuse(results, options, levels))
     thread.join()
@@ -343,9 +346,12 @@ def report_verification(args, results: dict, options: dict):
     return found
 
 
-def report_convergence(case, mode: str, results: dict, directory, executor=None):
+def report_convergence(case, mode: str, results: dict, directory, executor=None,
+                       known: dict | None = None):
     """The convergence study of ``paradox report --convergence MODE`` (its levels solved
-    through ``executor``, default a pool of its own) written into ``directory``: (the
+    through ``executor``, default a pool of its own; ``known`` the report's runs at default
+    options, see :func:`comparisons.studies.convergence.run_levels`) written into
+    ``directory``: (the
     directory, or the :class:`comparisons.report.section.Status` saying why there is none;
     the :class:`comparisons.studies.convergence.ConvergenceStudy` or None)."""
     from comparisons.report.convergence import write_study
@@ -362,7 +368,7 @@ def report_convergence(case, mode: str, results: dict, directory, executor=None)
     progress(f"convergence study ({mode}) of fd and exudyn ...")
     try:
         study = run_study(case, "both", quick=mode == "quick", progress=progress,
-                          executor=executor)
+                          executor=executor, known=known)
     except (SolverError, OptionError, CaseError) as err:
         return failed(f"the study failed: {err}"), None
     return write_study(study, directory), study
@@ -402,11 +408,12 @@ def report_verdict(args, convergence, directory, executor=None, reuse=None):
 
 
 def report_contact(case, mode: str, out, progress, models=None, options: dict | None = None,
-                   executor=None):
+                   executor=None, known: dict | None = None):
     """The contact study for ``paradox report --contact MODE`` (quick, full or off), of the
     report's ``models`` (None: every model of :data:`comparisons.studies.contact.MODELS`) with
     its ``options`` {model: {key: value}}, written into ``out``; its runs and its directory
-    (the figures) are tasks of ``executor`` (default: a pool of its own and this process).
+    (the figures) are tasks of ``executor`` (default: a pool of its own and this process), the
+    runs ``known`` {model: Result of the case at default options} not solved again.
 
     Returns the study directory, or the :class:`comparisons.report.section.Status` saying why
     there is none: skipped (off, no model of the study, or the study could not run: a
@@ -427,7 +434,7 @@ def report_contact(case, mode: str, out, progress, models=None, options: dict | 
     progress(f"contact study ({mode}) of {', '.join(models)} ...")
     try:
         study = contact.run_study(case, quick=mode == "quick", models=models, options=options,
-                                  progress=progress, executor=executor)
+                                  progress=progress, executor=executor, known=known)
         if executor is None:
             return write_study(study, out)
         return executor.submit(write_study, study, out).result()

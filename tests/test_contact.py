@@ -241,3 +241,20 @@ def test_command_refuses_an_unknown_option(tmp_path, capsys):
                  "--opt", "fd.no_such_option=1"])
     assert code == 2 and "unknown option 'no_such_option' of model 'fd'" in capsys.readouterr().err
     assert not (tmp_path / "c").exists()
+
+
+def test_a_known_run_of_the_case_at_default_options_is_not_solved_again():
+    """``known``: the study's run of the case itself at the model's default options takes its
+    record from the given Result (a made-up one here, so a solve would show), the others
+    are solved."""
+    case = load_case("kooi1998-linear")
+    known = synthetic_result(case)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        study = contact.run_study(case, models=("fd",), groups=("stiffness",),
+                                  executor=pool, progress=lambda _: None,
+                                  variations={"stiffness": (622.0, 1000.0)},
+                                  known={"fd": known})
+    rows = {r["label"]: r for r in study.runs}
+    assert rows["fd unilateral k_g=622"]["message"] == "made up"
+    assert rows["fd unilateral k_g=622"]["peak_R"] == contact.contact_record(known)["peak_R"]
+    assert rows["fd unilateral k_g=1000"]["message"] != "made up"

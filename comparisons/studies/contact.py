@@ -376,21 +376,29 @@ class ContactStudy:
 
 def run_study(case, *, quick: bool = True, models=("fd", "exudyn", "pekalski"), groups=GROUPS,
               options: dict | None = None, variations: dict | None = None, executor=None,
-              workers: int | None = None, progress=None) -> ContactStudy:
+              workers: int | None = None, progress=None, known: dict | None = None
+              ) -> ContactStudy:
     """Plan and run the contact study of ``case`` (:mod:`comparisons.report.contact` writes
-    it); the arguments are :func:`plan`'s and :func:`comparisons.studies.runner.run_tasks`'."""
+    it); the arguments are :func:`plan`'s and :func:`comparisons.studies.runner.run_tasks`',
+    and ``known`` {model: Result of ``case`` at the model's default options}: a run of the
+    case itself at those options (explicit or not) takes its record from it, not solved
+    again."""
     from comparisons.studies.convergence import check_workers
 
     progress = progress or print_progress
     n_workers = check_workers(workers)
     runs = plan(case, quick, models, groups, options, variations)
+    done = {r.label: known_record(r.label, known[r.model]) for r in runs
+            if not r.error and r.model in (known or {}) and r.values == dict(case.values)
+            and registry.get(r.model).check_options(r.options) == registry.get(
+                r.model).defaults()}
     tasks = [Task(r.label, r.solver, r.values, r.provenance, r.options,
                   registry.get(r.model).relative_cost)
-             for r in runs if not r.error]
+             for r in runs if not r.error and r.label not in done]
     progress(f"contact study of {case.name}: {len(runs)} runs ({len(tasks)} to solve) on "
              f"{n_workers if executor is None else 'the given'} workers")
     start = time.perf_counter()
-    records = run_tasks(tasks, contact_record, executor, n_workers, progress, FAILURES)
+    records = run_tasks(tasks, contact_record, executor, n_workers, progress, FAILURES) | done
     rows = []
     for r in runs:
         record = records.get(r.label) or {"status": "failed", "error": "CaseError",
@@ -405,6 +413,13 @@ def run_study(case, *, quick: bool = True, models=("fd", "exudyn", "pekalski"), 
     study.bilateral_rigid = bilateral_rigid(rows)
     nock_against_point(rows)
     return study
+
+
+def known_record(label: str, result) -> dict:
+    """The record of the run ``label`` (:func:`contact_record`, as a solved task's) from its
+    Result."""
+    return {"label": label, "status": "ok", "error": "", "message": result.message,
+            "wall_time": result.wall_time, **contact_record(result)}
 
 
 def nock_against_point(rows: list[dict]) -> None:
