@@ -70,7 +70,7 @@ def test_run_without_figures_writes_the_data_and_loads_no_matplotlib(tmp_path):
             "'--no-figures'])\n"
             "print(status, sorted(m for m in sys.modules if m.split('.')[0] == 'matplotlib'))")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          cwd=Path(__file__).resolve().parents[1])
+                          cwd=Path(__file__).resolve().parents[1], check=False)
     assert proc.stdout.strip().splitlines()[-1] == "0 []", proc.stderr
     assert sorted(p.name for p in out.iterdir()) == ["energy.csv", "field.nc",
                                                      "paradox-manifest.json", "summary.json",

@@ -104,7 +104,8 @@ def test_a_killed_report_leaves_its_scratch_where_a_rerun_removes_it(tmp_path):
     rerun = subprocess.run(
         [str(PARADOX), "report", "kooi1998-linear", "--out", str(out), "--models", "fd",
          "--convergence", "off", "--contact", "off", "--bows", "off", "--verification", "off"],
-        capture_output=True, text=True, timeout=300, env=environment(TMPDIR=str(tmpdir)))
+        capture_output=True, text=True, timeout=300, env=environment(TMPDIR=str(tmpdir)),
+        check=False)
     assert rerun.returncode == 0, rerun.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r", "tmp"]
     assert list(tmpdir.iterdir()) == []
