@@ -16,6 +16,10 @@ thickness in this planar model). Jacobian: :math:`k_c\,b\,b^T` with
 with it; they change the tangent, not the force).
 
 Energy: :math:`\tfrac12 k_c g^2` per contacting node (:meth:`StringLimbContact.energy`).
+
+The user functions are called with the same coordinates several times (the force, then the
+Jacobian, of a Newton iteration; the penetration check, then the energy, of an output step):
+the last :data:`REUSED` searches are kept and reused for equal coordinates.
 """
 
 from __future__ import annotations
@@ -23,6 +27,10 @@ from __future__ import annotations
 import numpy as np
 
 from multibody.ancf import element_shape
+
+#: Searches kept for reuse (their coordinates' bytes -> contacts, deepest penetration): more
+#: than the output steps of a release, whose checks and energies are two passes over them.
+REUSED = 4096
 
 
 class StringLimbContact:
@@ -59,6 +67,7 @@ class StringLimbContact:
         self.deepest = 0.0
         self._xi = np.linspace(0, 1, 9)
         self._samples = element_shape(self._xi, h)[0]          # (4, 9)
+        self._found = {}            # q.tobytes() -> (contacts, deepest penetration), see REUSED
 
     @property
     def size(self) -> int:
@@ -72,7 +81,20 @@ class StringLimbContact:
 
     def contacts(self, q):
         """[(string node j, element e, xi, gap g, normal n, shape S(xi))] of the penetrating
-        nodes (vectorised over the nodes)."""
+        nodes (vectorised over the nodes; a search of the same coordinates reused, see the
+        module docstring)."""
+        q = np.asarray(q, dtype=float)
+        key = q.tobytes()
+        if key not in self._found:
+            if len(self._found) >= REUSED:
+                del self._found[next(iter(self._found))]         # the oldest
+            self._found[key] = self._search(q)
+        found, deepest = self._found[key]
+        self.deepest = max(self.deepest, deepest)
+        return found
+
+    def _search(self, q):
+        """(contacts, the deepest penetration behind the belly [m], 0 for none)."""
         limb, points = self._split(q)
         lo = self.first
         cu = np.stack([limb[lo:-1, 0], limb[lo:-1, 2], limb[lo + 1:, 0], limb[lo + 1:, 2]], 1)
@@ -101,11 +123,11 @@ class StringLimbContact:
         s_glob = e_local + xi                                      # in elements from lo
         inside = (s_glob > 1e-9) & (s_glob < self.n_nodes - 1 - lo - 1e-9)
         behind = inside & (g < 0)
-        if behind.any():         # deeper than max_depth too: a node the contact let through
-            self.deepest = max(self.deepest, float(-g[behind].min()))
+        # deeper than max_depth too: a node the contact let through
+        deepest = float(-g[behind].min()) if behind.any() else 0.0
         hit = np.flatnonzero(behind & (g > -self.max_depth))
         return [(int(j), int(lo + e_local[j]), float(xi[j]), float(g[j]), n[j], s[:, j])
-                for j in hit]
+                for j in hit], deepest
 
     def _b(self, e, n, shape):
         b = np.zeros(self.size)
