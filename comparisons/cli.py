@@ -766,7 +766,8 @@ def add_difference(sub) -> None:
     p.add_argument("--scales", default=None,
                    help="three excitation scales 1 > s_mid > s_min (default 1,0.1,0.01)")
     p.add_argument("--stiffening", default=None,
-                   help="two EA factors 1 < k1 < k2 (default 4,16)")
+                   help="three EA factors 1 < k1 < k2 < k3 in a constant ratio (default "
+                        "4,16,64)")
     p.add_argument("--damping", default=None,
                    help="Exudyn axial damping values [N s] compared with its default "
                         f"{registry.EXUDYN.options['axial_damping'].default:g} (default 10,40)")

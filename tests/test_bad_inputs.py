@@ -179,6 +179,8 @@ CLI = [
     bad("difference-scale-zero", ["difference", "--out", OUT, "--scales", "1,0.1,0"], "scales"),
     bad("difference-stiffening-equal", ["difference", "--out", OUT, "--stiffening", "4,4"],
         "stiffening"),
+    bad("difference-stiffening-not-geometric",
+        ["difference", "--out", OUT, "--stiffening", "4,16,32"], "constant ratio"),
     bad("difference-stiffening-below-one", ["difference", "--out", OUT, "--stiffening", "0.5,4"],
         "stiffening"),
     bad("difference-negative-damping", ["difference", "--out", OUT, "--damping", "-10"],

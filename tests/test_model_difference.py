@@ -275,3 +275,17 @@ def test_command_line_refuses_a_foreign_directory_before_the_runs(tmp_path, caps
     (tmp_path / "notes.txt").write_text("mine")
     assert main(["difference", "--out", str(tmp_path)]) == 2
     assert "not an output of this suite" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("order", [1.0, 0.89, 1.7])
+def test_the_rigid_axial_limit_recovers_a_power_law_in_one_over_ea(order):
+    """X(k) = X_inf + a k^-q at k = 4, 16, 64: the limit and the order come back exactly; a
+    non-monotone triple falls back to the first-order law (q = 1) from the two stiffest."""
+    from comparisons.studies.model_difference import rigid_axial_limit
+
+    x = [14.6233 + 0.05 * k ** -order for k in (4.0, 16.0, 64.0)]
+    limit, q = rigid_axial_limit(x, 4.0)
+    assert limit == pytest.approx(14.6233, abs=1e-12) and q == pytest.approx(order, rel=1e-9)
+    limit, q = rigid_axial_limit([1.0, 0.5, 0.7], 4.0)
+    assert q == 1.0 and limit == pytest.approx(0.7 - (0.5 - 0.7) / 3.0)
+    assert rigid_axial_limit(x, 4.0, observe=False)[1] == 1.0

@@ -277,8 +277,9 @@ def _disagreement(case_name: str, name: str, verdict: dict, row: dict) -> str:
     return (f"- `{case_name}`, {name}: Exudyn − FD = {float(row['total']) * us:+.3g} {unit} at "
             f"the default resolutions, of which geometric nonlinearity "
             f"{verdict['parts']['nonlinear'] * us:+.3g} {unit} and axial elasticity "
-            f"{verdict['parts']['axial'] * us:+.3g} {unit} (its 1/EA extrapolation check "
-            f"{float(row['ea_check']):.2g}, 1 when the part is exactly linear in 1/EA); left at "
+            f"{verdict['parts']['axial'] * us:+.3g} {unit} (extrapolated to a rigid axial motion at "
+            f"the observed order {float(row['ea_order']):.2g} in 1/EA, 1 for a quasi-static "
+            f"compression); left at "
             f"the finest levels: {float(row['fine_rest']) * us:+.3g} {unit}, "
             f"{verdict['remainder_over_U']:.2g} times the combined uncertainty "
             f"{verdict['combined_U'] * us:.2g} {unit}.")

@@ -32,7 +32,7 @@ def text(study: Study) -> str:
     head = (f"{'quantity':<12} {'total':>16} {'nonlinear':>16} {'axial (EA)':>16} "
             f"{'discretis.':>16} {'remainder':>16} {_damping_label(study):>16} "
             f"{'at fine res.':>16}"
-            f" {'fine-nl-ax':>16} {'/U':>6} {'quad.chk':>8} {'1/EA chk':>8}")
+            f" {'fine-nl-ax':>16} {'/U':>6} {'quad.chk':>8} {'1/EA ord':>8}")
     lines += [head, "-" * len(head)]
     for row in study.rows:
         cells = [_cell(study, row, key) for key in ("total", "nonlinear", "axial",
@@ -41,7 +41,7 @@ def text(study: Study) -> str:
                                                   "fine_rest")]
         lines.append(f"{row['quantity']:<12} " + " ".join(f"{c:>16}" for c in cells)
                      + f" {_g(study.against_uncertainty(row)[1]):>6}"
-                     + f" {_g(row['quadratic_check']):>8}" f" {_g(row['ea_check']):>8}")
+                     + f" {_g(row['quadratic_check']):>8}" f" {_g(row['ea_order']):>8}")
     lines += ["", "fine-nl-ax: the difference at the fine levels less the nonlinear and axial "
               "parts; /U: its magnitude (paths: RMS) over the combined numerical uncertainty "
               "of the convergence study given with --convergence"]

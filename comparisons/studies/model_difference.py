@@ -37,10 +37,19 @@ law. Times and the exit speed are not divided by s.
 
 **Axial elasticity** d_ax. FD's t_l, t_g, exit speed and contact point l_n - s(t) come from the
 rigid forward motion s(t); Exudyn's from its elastic nock and material point (axial compression
-of order E/EA). At s_mid, Exudyn runs with EA multiplied by k_1, k_2 (default 4, 16; EI kept: the
-case's ``arrow.bending_stiffness`` is set to its value). The effect is linear in 1/EA to first
-order, so X_inf = (k_2 X_{k_2} - k_1 X_{k_1}) / (k_2 - k_1) is the rigid-axial limit and
-d_ax = X_1 - X_inf; "1/EA check" = (X_1 - X_inf) / (k_1 (X_{k_1} - X_inf)) is 1 if the law holds.
+of order E/EA). At s_mid, Exudyn runs with EA multiplied by k_1 < k_2 < k_3 in a constant ratio
+r (default 4, 16, 64; EI kept: the case's ``arrow.bending_stiffness`` is set to its value). The
+rigid-axial limit X_inf is the Richardson extrapolation in 1/EA from the three,
+
+.. math::  X_\infty = X_{k_3} - (X_{k_2} - X_{k_3}) / (r^q - 1), \qquad
+           q = \ln\frac{X_{k_1} - X_{k_2}}{X_{k_2} - X_{k_3}} / \ln r,
+
+with the observed order q ("1/EA order", 1 where the effect is linear in 1/EA: a quasi-static
+compression) for a scalar whose three differences are monotone with q in [0.5, 2], and q = 1
+otherwise and for the paths (pointwise orders are ill-conditioned); d_ax = X_1 - X_inf. An
+order below 1 is the axial waves' share: a bow force whose spectrum reaches the arrow's axial
+frequencies (a recurve's E(D) carries the string's waves) makes the nock's lag fall slower than
+1/EA until EA lifts those frequencies above the force's.
 These runs, the damping and the fine ones are made at s_mid, not s_min: there the nonlinear part
 is s_mid^2 (1 %) of d_nl and common to the runs subtracted, and Exudyn's Newton fails at
 s = 0.01 with EA x 16 (it stalls near t_l).
@@ -97,7 +106,9 @@ SCALARS = {name: q.lateral for name, q in QUANTITIES_OF_INTEREST.items()}
 PATHS = {"nock_path": "y_nock", "head_path": "y_head"}
 #: Default experiment parameters.
 SCALES = (1.0, 0.1, 0.01)
-STIFFENING = (4.0, 16.0)
+STIFFENING = (4.0, 16.0, 64.0)
+#: Observed 1/EA orders taken as such (outside: the first-order law, q = 1).
+EA_ORDERS = (0.5, 2.0)
 DAMPING = (10.0, 40.0)
 #: The fine levels: the finest of the convergence study's quick ``both`` sequences (ratio 2).
 FINE = {model: plan(model)["both"][-1][1].options() for model in PLANS}
@@ -254,14 +265,17 @@ def check_arguments(scales, stiffening, damping, fine: bool, convergence) -> tup
     Raises
     ------
     OptionError
-        Not three scales 1 > s_mid > s_min > 0, not two factors 1 < k1 < k2, a damping value
+        Not three scales 1 > s_mid > s_min > 0, not three factors 1 < k1 < k2 < k3 in a
+        constant ratio, a damping value
         negative, not finite or Exudyn's default, or a convergence study without the fine runs.
     """
     scales = tuple(sorted(map(float, scales), reverse=True))
     if len(scales) != 3 or scales[0] != 1.0 or not 0 < scales[2] < scales[1] < 1:
         raise OptionError(f"scales {scales}: give three, 1 > s_mid > s_min > 0, with 1")
-    if len(stiffening) != 2 or not 1 < stiffening[0] < stiffening[1]:
-        raise OptionError(f"stiffening {tuple(stiffening)}: give two factors 1 < k1 < k2")
+    if (len(stiffening) != 3 or not 1 < stiffening[0] < stiffening[1] < stiffening[2]
+            or not math.isclose(stiffening[1] / stiffening[0], stiffening[2] / stiffening[1])):
+        raise OptionError(f"stiffening {tuple(stiffening)}: give three factors 1 < k1 < k2 < k3 "
+                          "in a constant ratio (k2/k1 = k3/k2)")
     default = models.EXUDYN.options["axial_damping"].default
     damping = tuple(map(float, damping))
     if not damping or not all(math.isfinite(c) and c >= 0 and c != default for c in damping):
@@ -384,17 +398,13 @@ class Study:
     def decompose(self, name) -> dict:
         """The row of one quantity: total difference, the parts, checks, remainder."""
         s_mid, s_min, lin = self.scales[1], self.scales[2], self.linear_scale
-        k1, k2 = self.stiffening
         d = {s: self.diff(name, self.run("exudyn", s)) for s in self.scales}
         # lateral values are already divided by s; times and speed obey the same even law
         nonlinear = (d[1.0] - d[s_min]) / (1.0 - s_min ** 2)
         quad_check = _ratio(d[s_mid] - d[s_min], nonlinear * (s_mid ** 2 - s_min ** 2))
         x1 = self.value(self.run("exudyn", lin), name)
-        xk1 = self.value(self.run("exudyn", lin, k1), name)
-        xk2 = self.value(self.run("exudyn", lin, k2), name)
-        x_inf = (k2 * xk2 - k1 * xk1) / (k2 - k1)
+        x_inf, ea_order = self.rigid_axial_limit(name)
         axial = x1 - x_inf
-        ea_check = _ratio(axial, k1 * (xk1 - x_inf))
         damp = [self.value(self.run("exudyn", lin, axial_damping=c), name) - x1
                 for c in self.damping]
         damping = norm_max(damp)
@@ -418,8 +428,14 @@ class Study:
                "discretisation": discretisation, "remainder": remainder,
                "damping": damping, "total_fine": fine_total,
                "fine_rest": fine_total - nonlinear - axial,
-               "linear_part": d[s_min], "quadratic_check": quad_check, "ea_check": ea_check}
+               "linear_part": d[s_min], "quadratic_check": quad_check, "ea_order": ea_order}
         return row
+
+    def rigid_axial_limit(self, name):
+        """(X_inf, q) of :func:`rigid_axial_limit` from the stiffened runs at s_mid."""
+        k1, k2, k3 = self.stiffening
+        x = [self.value(self.run("exudyn", self.linear_scale, k), name) for k in (k1, k2, k3)]
+        return rigid_axial_limit(x, k2 / k1, observe=name not in PATHS)
 
     def table_rows(self) -> list[dict]:
         """Flat rows: every part as a number (paths: RMS and max |.| over the FD peak)."""
@@ -438,7 +454,7 @@ class Study:
                     flat[key] = value
                     flat[f"{key}_rel"] = value / row["scale"] if row["scale"] else math.nan
             flat["quadratic_check"] = row["quadratic_check"]
-            flat["ea_check"] = row["ea_check"]
+            flat["ea_order"] = row["ea_order"]
             flat["combined_U"], flat["fine_rest_over_U"] = self.against_uncertainty(row)
             out.append(flat)
         fields = list(dict.fromkeys(k for flat in out for k in flat))
@@ -450,6 +466,19 @@ class Study:
         u = self.combined_u.get(name, math.nan)
         rest = rms(row["fine_rest"]) if self.fine else math.nan
         return u, (rest / u if u > 0 else math.nan)
+
+
+def rigid_axial_limit(x, ratio: float, observe: bool = True):
+    """(X_inf, q): three values at EA x k, k r, k r^2 extrapolated to EA -> infinity by
+    Richardson in 1/EA (module docstring), with the observed order q where ``observe`` and the
+    differences are monotone with q in :data:`EA_ORDERS`, else q = 1."""
+    order = 1.0
+    if observe:
+        d1, d2 = x[0] - x[1], x[1] - x[2]
+        observed = math.log(d1 / d2) / math.log(ratio) if d1 * d2 > 0 else math.nan
+        if EA_ORDERS[0] <= observed <= EA_ORDERS[1]:
+            order = observed
+    return x[2] - (x[1] - x[2]) / (ratio ** order - 1.0), order
 
 
 def convergence_reference(directory, case) -> dict:
