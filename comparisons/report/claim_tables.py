@@ -296,9 +296,23 @@ def _part_cell(row: dict, key: str) -> str:
 
 
 def difference() -> str:
-    """Exudyn − FD on ``kooi1998-linear`` at the default resolutions, split by cause (relative to
-    |FD|; paths: RMS over the FD path's peak), and what the fine levels leave over U."""
-    study = difference_study(LINEAR)[0]
+    """:func:`difference_table` of ``kooi1998-linear``."""
+    return difference_table(LINEAR)
+
+
+def difference_modern() -> str:
+    """:func:`difference_table` of ``kooi1998-modern``, with the 1/EA orders observed."""
+    rows = difference_study(MODERN)[0].table_rows()
+    orders = ", ".join(f"{r['quantity']} {float(r['ea_order']):.2f}" for r in rows
+                       if float(r["ea_order"]) != 1.0)
+    return (difference_table(MODERN) + "\n\nObserved orders in 1/EA of the axial part (1 where "
+            f"the first-order law was used): {orders or 'none'}.")
+
+
+def difference_table(case_name: str) -> str:
+    """Exudyn − FD on a preset at the default resolutions, split by cause (relative to |FD|;
+    paths: RMS over the FD path's peak), and what the fine levels leave over U."""
+    study = difference_study(case_name)[0]
     keys = ("total", "nonlinear", "axial", "discretisation", "remainder", "damping")
     lines = ["| quantity | difference | geometric nonlinearity | axial elasticity | "
              f"discretisation | left | axial damping {', '.join(f'{c:g}' for c in study.damping)}"

@@ -74,6 +74,8 @@ CLAIMS = {
                      "the three-class cross-code verdict on both standard cases"),
     "difference": Claim(f"{_T}:difference", "study",
                         "the model-difference decomposition on the standard case"),
+    "difference-modern": Claim(f"{_T}:difference_modern", "study",
+                               "the model-difference decomposition with the modern bow"),
     "speed": Claim(f"{_T}:speed", "benchmark",
                    "CPU time of each model's default run, relative to FD's"),
 }
