@@ -1,15 +1,15 @@
-"""The grip metrics of comparisons.studies.metrics on made-up results with hand-computed answers."""
+"""The grip metrics of comparisons.studies.metrics and bowarrow.quantities on made-up results with hand-computed answers."""
 
 import math
 
 import numpy as np
 import pytest
+from synthetic import synthetic_result
 
 from bowarrow.case_file import load_case
 from bowarrow.forward import ForwardMotion
-from comparisons.studies.metrics import (button_gap, clearance, contact_impulse, fitted_power, rate_at,
-                                 value_at)
-from synthetic import synthetic_result
+from bowarrow.quantities import button_gap, clearance, rate_at, value_at
+from comparisons.studies.metrics import contact_impulse, fitted_power
 
 T1, T2, T3 = 0.002, 0.005, 0.009        #: a half-sine pulse of R on [T1, T2], a second on [T2', T3]
 

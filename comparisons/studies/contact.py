@@ -29,8 +29,8 @@ are all unilateral) takes the case's k_g, or the seed's 622 N/m (the ``kooi1998-
 Per run (:func:`contact_record`, :mod:`comparisons.studies.metrics`): the contact intervals (all, and
 how many are appreciable: peak |R| >= 1 % of the run's), t_f, t_l, t_g, peak |R|, the impulse
 :math:`\int |R|\,dt` in total and per interval, the nock's lateral position y(0, t_g) and velocity
-(second-order finite differences of the y_nock series at t_g, :func:`comparisons.studies.metrics.rate_at`),
-and the clearance of :func:`comparisons.studies.metrics.clearance`: with the gap
+(second-order finite differences of the y_nock series at t_g, :func:`bowarrow.quantities.rate_at`),
+and the clearance of :func:`bowarrow.quantities.clearance`: with the gap
 :math:`g(t) = -(\sigma y(x_\gamma(t), t) + y_p)` between the arrow and the plunger tip on the field's
 times, the minimum of g over [t*, t_g], t* the time of g's first local maximum after t_f (t_g if g
 grows all the way: then the clearance is g(t_g)), i.e. how close the arrow swings back to the
@@ -66,10 +66,13 @@ import numpy as np
 from bowarrow import models as registry
 from bowarrow.case import build_case
 from bowarrow.errors import CaseError
-
-from comparisons.studies.metrics import (appreciable_contacts, button_gap, clearance,
-                                         contact_impulse, fitted_power, quantity, rate_at,
-                                         value_at)
+from bowarrow.quantities import button_gap, clearance, rate_at, value_at
+from comparisons.studies.metrics import (
+    appreciable_contacts,
+    contact_impulse,
+    fitted_power,
+    quantity,
+)
 from comparisons.studies.runner import Task, print_progress, run_tasks
 
 #: The models of the study (:mod:`bowarrow.models`).
