@@ -16,11 +16,12 @@ model, from the common columns and events only:
   the nock (x = 0) and of the head (x = l) at t_l and t_g, interpolated linearly in the output
   times;
 - ``clearance``, ``gap_t_g`` [m]: how close the arrow comes back to the plunger tip after it
-  has left it, and the gap at t_g (:func:`clearance` from the field by :func:`button_gap`;
-  :func:`gap_at_grip`);
+  has left it (0 if it leaves only at t_g), and the gap at t_g (:func:`archer_clearance`,
+  :func:`clearance` from the field by :func:`button_gap`; :func:`gap_at_grip`);
 - ``v_nock_lateral_t_g`` [m/s]: the nock's lateral velocity at t_g (:func:`rate_at`);
 - ``nock_force_jump_t_l`` [N]: :math:`k_n y(0, t_l)`, what the string lets go at t_l
   (:func:`nock_force_jump`);
+- ``t_cross`` [s]: the nock's crossing of the median plane nearest t_l (:func:`median_crossing`);
 - ``peak_strain`` [-]: :math:`\max |y''|\,d/2` over the stored field (:func:`peak_strain`).
 
 A quantity that does not exist in a run (an event that does not occur, a model without a contact
@@ -231,6 +232,35 @@ def peak_strain(result) -> float:
     return float(np.max(np.abs(curvature(result)))) * result.case.arrow.outer_diameter / 2
 
 
+def median_crossing(result) -> float | None:
+    """The time [s] the nock crosses the median plane nearest t_l: of the sign changes of the
+    y_nock series between t_r (the end of the finger release; 0 without one) and t_g, located
+    by linear interpolation between the samples either side, the one closest to t_l. None
+    without t_l or t_g, or without a crossing. Kooi's criterion of a matched arrow: it is about
+    t_l (the nock crosses the median plane again when it leaves the string)."""
+    ev = result.events
+    t_l, t_g = ev.get("t_l"), ev.get("t_g")
+    if t_l is None or t_g is None:
+        return None
+    window = (result.t >= (ev.get("t_r") or 0.0)) & (result.t <= t_g)
+    t, y = result.t[window], result.series["y_nock"][window]
+    t, y = t[y != 0], y[y != 0]
+    k = np.nonzero(np.diff(np.sign(y)) != 0)[0]
+    if not k.size:
+        return None
+    crossings = t[k] - y[k] * (t[k + 1] - t[k]) / (y[k + 1] - y[k])
+    return float(crossings[np.argmin(np.abs(crossings - t_l))])
+
+
+def archer_clearance(result) -> float | None:
+    """The clearance of :func:`clearance`, and 0 where the contact holds until t_g (t_f = t_g:
+    the arrow leaves the button only as the nock passes it, nothing clears); None where the
+    clearance does not exist otherwise (no t_g, a run ended in contact)."""
+    ev = result.events
+    if ev.get("t_f") is not None and ev.get("t_g") is not None and ev["t_f"] >= ev["t_g"]:
+        return 0.0
+    return clearance(result)["clearance"]
+
 def _optional(function):
     """``function(result)`` with None as NaN (a quantity's value)."""
     def value(result):
@@ -276,14 +306,16 @@ QUANTITIES: Mapping[str, Quantity] = MappingProxyType({
     "y_head_t_g": Quantity("m", "head deflection y(l, t) at t_g", True,
                            _column_quantity("y_head", "t_g")),
     "clearance": Quantity("m", "closest return of the arrow to the plunger tip after t_f, up to "
-                          "t_g (the gap's minimum)", True,
-                          _optional(lambda result: clearance(result)["clearance"])),
+                          "t_g (the gap's minimum; 0 in contact until t_g)", True,
+                          _optional(archer_clearance)),
     "gap_t_g": Quantity("m", "gap between the nock and the plunger tip at t_g, "
                         "-(sigma y_nock + y_p)", True, _optional(gap_at_grip)),
     "v_nock_lateral_t_g": Quantity("m/s", "nock's lateral velocity dy(0, t)/dt at t_g", True,
                                    _optional(nock_lateral_velocity)),
     "nock_force_jump_t_l": Quantity("N", "jump of the transverse nock force at t_l, "
                                     "k_n y(0, t_l)", True, nock_force_jump),
+    "t_cross": Quantity("s", "the nock crosses the median plane, the crossing nearest t_l "
+                        "(Kooi's criterion: about t_l)", False, _optional(median_crossing)),
     "peak_strain": Quantity("1", "peak bending strain max |y''| d/2 over the run (stored field)",
                             True, peak_strain),
 })

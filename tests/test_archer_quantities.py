@@ -93,3 +93,16 @@ def test_fd_peak_strain_against_its_refinement():
     assert a == pytest.approx(b, rel=0.01)
     spline = abs(np.max(np.abs(curvature(coarse))) - np.max(np.abs(curvature(coarse, 2)))) / 3
     assert spline < 0.003 * np.max(np.abs(curvature(coarse)))
+
+
+def test_median_crossing_nearest_t_l_and_the_clearance_of_a_contact_held_to_t_g():
+    from bowarrow.quantities import archer_clearance, median_crossing
+
+    res = sine_result()
+    t_l = res.events["t_l"]
+    # y(0, t) = A sin(W t)/2 crosses zero at t = k pi / W; the one nearest t_l
+    nearest = round(t_l * W / math.pi) * math.pi / W
+    assert median_crossing(res) == pytest.approx(nearest, abs=1e-8)
+    held = synthetic_result(res.case, series=res.series, field_t=res.field_t,
+                            field_y=res.field_y, events=dict(res.events, t_f=res.events["t_g"]))
+    assert archer_clearance(held) == 0.0

@@ -12,7 +12,8 @@ A sweep directory holds
 - ``quantities.png`` (each quantity against its most important varied key, or the first
   numeric one, every model),
   ``sensitivity.png`` (sampling designs: each quantity's first measure per key, with its
-  confidence interval), ``index.md`` and ``index.html`` (the same page, figures embedded);
+  confidence interval), ``ranking.png`` (the keys' normalized importance for every quantity,
+  :func:`importance`), ``index.md`` and ``index.html`` (the same page, figures embedded);
 - ``runs.jsonl``: the cache of the sweep's runs (:data:`comparisons.studies.sweep.CACHE`).
 """
 
@@ -76,7 +77,8 @@ def write_sweep(sweep: Sweep, out: str | Path, command: str) -> Path:
         figures = [quantities_figure(sweep, directory / "quantities.png")]
         if sweep.sensitivity:
             write_rows(directory / "sensitivity.csv", sweep.sensitivity)
-            figures.append(sensitivity_figure(sweep, directory / "sensitivity.png"))
+            figures += [sensitivity_figure(sweep, directory / "sensitivity.png"),
+                        ranking_figure(sweep, directory / "ranking.png")]
         blocks = page(sweep, command, [f for f in figures if f])
         (directory / "index.md").write_text(to_markdown(blocks))
         (directory / "index.html").write_text(to_html(blocks, directory, "Sweep"))
@@ -240,6 +242,60 @@ def ranking(sweep: Sweep) -> list[list[str]]:
     return table
 
 
+#: The measure the overall ranking orders by, per sampling design: μ* of Morris, the total order
+#: ST of Sobol' (a key's whole share, interactions included), S1 of RBD-FAST.
+RANKING_MEASURE = {"morris": "mu_star", "sobol": "ST", "lhs": "S1"}
+
+
+def importance(sweep: Sweep) -> tuple[list[str], list[str], np.ndarray]:
+    """The first model's normalized importance of each varied key for each quantity with
+    indices: (keys ordered by their mean importance, most important first; quantities; array
+    (keys, quantities) of the measure of :data:`RANKING_MEASURE` over its largest |value| for
+    that quantity, in [0, 1] up to the estimator's noise)."""
+    model, measure = sweep.spec.models[0], RANKING_MEASURE[sweep.spec.design]
+    keys = [a.key for a in sweep.spec.axes]
+    table = {}
+    for r in sweep.sensitivity:
+        if r["model"] == model and r["measure"] == measure and not r["note"]:
+            table.setdefault(r["quantity"], {})[r["parameter"]] = abs(r["value"])
+    names = [q for q in quantity_units(sweep) if q in table and max(table[q].values()) > 0]
+    share = np.array([[table[q][k] / max(table[q].values()) for q in names] for k in keys])
+    order = np.argsort(-share.mean(axis=1), kind="stable") if names else np.arange(len(keys))
+    return [keys[i] for i in order], names, share[order] if names else share
+
+
+def overall_ranking(sweep: Sweep) -> list[list[str]]:
+    """Rows of the overall ranking: rank, key, mean normalized importance (:func:`importance`),
+    and the quantities it leads (rank 1)."""
+    keys, names, share = importance(sweep)
+    if not names:
+        return []
+    return [[str(i + 1), key, f"{share[i].mean():.2f}",
+             ", ".join(q for j, q in enumerate(names) if share[i, j] == 1.0) or "—"]
+            for i, key in enumerate(keys)]
+
+
+def ranking_figure(sweep: Sweep, path: Path) -> str | None:
+    """A map of :func:`importance`: keys (most important first) by quantities; None without
+    indices."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys, names, share = importance(sweep)
+    if not names:
+        return None
+    fig, ax = plt.subplots(figsize=(2.5 + 0.45 * len(names), 1.4 + 0.3 * len(keys)))
+    image = ax.imshow(share, cmap="viridis", vmin=0, vmax=1, aspect="auto")
+    ax.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize=7)
+    ax.set_yticks(range(len(keys)), keys, fontsize=7)
+    fig.colorbar(image, ax=ax, label=f"{RANKING_MEASURE[sweep.spec.design]} / largest")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path.name
+
 def page(sweep: Sweep, command: str, figures: list[str]) -> list:
     """The blocks of ``index.md`` / ``index.html``."""
     spec = sweep.spec
@@ -267,6 +323,14 @@ def page(sweep: Sweep, command: str, figures: list[str]) -> list:
                    ("p", f"The {RANKED} most important varied keys, most important first "
                     + "(sensitivity.csv holds every key and measure)."),
                    ("table", ["model", "quantity", "measure", "keys"], ranking(sweep))]
+        overall = overall_ranking(sweep)
+        if overall:
+            blocks += [("h", 3, "Overall ranking"),
+                       ("p", (f"The keys by their mean importance over the quantities "
+                              f"({spec.models[0]}): each quantity's "
+                              f"{RANKING_MEASURE[spec.design]} over its largest (1 leads it), "
+                              "averaged (ranking.png maps them).")),
+                       ("table", ["rank", "key", "mean importance", "leads"], overall)]
     blocks.append(("h", 2, "Figures"))
     blocks += [("figure", name, name.removesuffix(".png")) for name in figures]
     blocks += [("h", 2, "Files"), ("list", [
