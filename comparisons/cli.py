@@ -30,6 +30,13 @@
                                            design solved, the quantities, the sensitivity
                                            (comparisons.studies.sweep, comparisons.report.sweep);
                                            rerun, it continues where it stopped
+    paradox tune CASE --out DIR [--spines S ...] [--head-masses M ...]
+                 [--button-stiffness K ...] [--no-chart] [--workers N]
+                                           the spine study: per spine the clearance, the gap
+                                           and nock velocity at t_g, t_f against t_l, the
+                                           nock-force jump at t_l, Kooi's criterion; the
+                                           recommended spine range and a computed spine chart
+                                           (comparisons.studies.tune, comparisons.report.tune)
 
 CASE is a preset name or a TOML file. ``--opt`` passes resolution and solver options to the
 model's ``solve`` (e.g. ``--opt n_intervals=80``; the options of each model are in
@@ -564,6 +571,52 @@ def cmd_sweep(args) -> None:
         raise SolverError(f"every run of the sweep failed; see {out}/sweep.csv")
 
 
+def _values(key: str, texts, unit: str) -> tuple:
+    """Command-line values of a case key in SI (numbers in ``unit``, or "<number> <unit>")."""
+    from bowarrow.units import to_si
+
+    out = []
+    for text in texts or ():
+        try:
+            out.append(float(to_si(key, float(text) if _is_number(text) else text, unit)))
+        except ValueError as err:
+            raise CaseError(f"{key}: {err}") from None
+    return tuple(out)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def cmd_tune(args) -> None:
+    """``paradox tune``: the spine study (:mod:`comparisons.studies.tune`)."""
+    from pathlib import Path
+
+    from comparisons.report.tune import check_tune_directory, write_tune
+    from comparisons.studies import tune
+
+    check_tune_directory(Path(args.out))
+    spines = _values("arrow.spine", args.spines, "in/1000") or tune.SPINES
+    heads = _values("arrow.head_mass", args.head_masses, "kg")
+    buttons = _values("grip.button_stiffness", args.button_stiffness, "N/m")
+    study = tune.run_study(args.case, args.out, spines, heads, buttons, chart=not args.no_chart,
+                           workers=args.workers, progress=progress)
+    command = shlex.join(["paradox", "tune", args.case, "--out", args.out]
+                         + (["--spines", *args.spines] if args.spines else [])
+                         + (["--head-masses", *args.head_masses] if args.head_masses else [])
+                         + (["--button-stiffness", *args.button_stiffness]
+                            if args.button_stiffness else [])
+                         + (["--no-chart"] if args.no_chart else []))
+    out = write_tune(study, args.out, command)
+    for rec in study.recommendations:
+        print(f"spine of {args.case}: {rec['reason']}")
+    print(f"wrote {out}/index.md")
+
+
 # -- the parser --------------------------------------------------------------------------------
 def _case_argument(p, default: str | None = None) -> None:
     if default is None:
@@ -755,6 +808,23 @@ def add_sweep(sub) -> None:
     p.set_defaults(func=cmd_sweep)
 
 
+def add_tune(sub) -> None:
+    p = sub.add_parser("tune", help="the spine study: per spine the archer's quantities, "
+                       "Kooi's criterion, the recommended spine range and a spine chart")
+    _case_argument(p)
+    p.add_argument("--out", required=True, help="tune directory to write")
+    p.add_argument("--spines", nargs="+", metavar="S",
+                   help="static spines [in/1000] (default 500 to 1500 by 50)")
+    p.add_argument("--head-masses", nargs="+", metavar="M",
+                   help='head masses, SI or with a unit ("70 gr"), crossed with the spines')
+    p.add_argument("--button-stiffness", nargs="+", metavar="K",
+                   help='button stiffnesses, N/m or with a unit, crossed with the spines')
+    p.add_argument("--no-chart", action="store_true", help="skip the spine chart (325 runs)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: os.cpu_count())")
+    p.set_defaults(func=cmd_tune)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="paradox", description="The archer's paradox: "
                                      "cross-validated arrow-launch models (Kooi 1998).")
@@ -769,7 +839,7 @@ def build_parser() -> argparse.ArgumentParser:
     _case_argument(p)
     p.set_defaults(func=cmd_show)
     for add in (add_run, add_report, add_converge, add_contact, add_difference, add_bow,
-                add_sweep, add_claims):
+                add_sweep, add_claims, add_tune):
         add(sub)
     return parser
 
