@@ -31,7 +31,7 @@
                                            (comparisons.studies.sweep, comparisons.report.sweep);
                                            rerun, it continues where it stopped
     paradox tune CASE --out DIR [--spines S ...] [--head-masses M ...]
-                 [--button-stiffness K ...] [--no-chart] [--workers N]
+                 [--button-stiffness K ...] [--no-chart] [--arrows] [--workers N]
                                            the spine study: per spine the clearance, the gap
                                            and nock velocity at t_g, t_f against t_l, the
                                            nock-force jump at t_l, Kooi's criterion; the
@@ -604,13 +604,14 @@ def cmd_tune(args) -> None:
     heads = _values("arrow.head_mass", args.head_masses, "kg")
     buttons = _values("grip.button_stiffness", args.button_stiffness, "N/m")
     study = tune.run_study(args.case, args.out, spines, heads, buttons, chart=not args.no_chart,
-                           workers=args.workers, progress=progress)
+                           workers=args.workers, progress=progress, arrows=args.arrows)
     command = shlex.join(["paradox", "tune", args.case, "--out", args.out]
                          + (["--spines", *args.spines] if args.spines else [])
                          + (["--head-masses", *args.head_masses] if args.head_masses else [])
                          + (["--button-stiffness", *args.button_stiffness]
                             if args.button_stiffness else [])
-                         + (["--no-chart"] if args.no_chart else []))
+                         + (["--no-chart"] if args.no_chart else [])
+                         + (["--arrows"] if args.arrows else []))
     out = write_tune(study, args.out, command)
     for rec in study.recommendations:
         print(f"spine of {args.case}: {rec['reason']}")
@@ -820,6 +821,9 @@ def add_tune(sub) -> None:
     p.add_argument("--button-stiffness", nargs="+", metavar="K",
                    help='button stiffnesses, N/m or with a unit, crossed with the spines')
     p.add_argument("--no-chart", action="store_true", help="skip the spine chart (325 runs)")
+    p.add_argument("--arrows", action="store_true", help="also the seed's soft, standard and "
+                   "stiff arrows with both bows: the nock's quiet time before t_l, Pękalski's "
+                   "scaled paths")
     p.add_argument("--workers", type=int, default=None,
                    help="worker processes (default: os.cpu_count())")
     p.set_defaults(func=cmd_tune)

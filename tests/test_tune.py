@@ -83,3 +83,35 @@ def test_paradox_tune_refuses_bad_values_in_one_line(tmp_path, capsys):
     (tmp_path / "mine" / "notes.txt").write_text("keep")
     assert main(["tune", "kooi1998-linear", "--out", str(tmp_path / "mine")]) == 2
     assert "notes.txt" in capsys.readouterr().err
+
+
+def test_quiet_time_scaled_path_and_first_mode_by_hand():
+    import numpy as np
+    from synthetic import synthetic_result
+
+    from bowarrow.case_file import load_case
+    from comparisons.studies.tune import (
+        first_mode_period,
+        quiet_before_exit,
+        scaled_path,
+    )
+
+    case = load_case("kooi1998-linear")
+    base = synthetic_result(case)
+    t_l = 0.0133
+    t = np.linspace(0.0, t_l, 20001)
+    series = {k: np.interp(t, base.t, v) for k, v in base.series.items()}
+    series.update(t=t, y_nock=1e-3 * np.cos(2 * np.pi * t / t_l))
+    res = synthetic_result(case, series=series, events={"t_l": t_l, "contact_intervals": []})
+    quiet = quiet_before_exit(res)
+    # |cos| <= 0.1 about t_l/4 and 3 t_l/4, each 2 arcsin(0.1)/(2 pi) t_l long; y(t_l) = 1 mm
+    # sample to sample: short by less than two steps
+    assert quiet["longest"] == pytest.approx(math.asin(0.1) / math.pi * t_l, abs=2 * t[1])
+    assert quiet["ending"] == 0.0
+    path = scaled_path(res)
+    assert path[0] == pytest.approx(1e-3 / case.release.finger_offset)
+    assert path[100] == pytest.approx(-1e-3 / case.release.finger_offset, rel=1e-6)  # t = t_l/2
+    # T_1 = 2 pi / (4.73004^2 sqrt(EI / (rho A l^4))), EI = 2.6, rho A = 0.02, l = 0.67
+    a = case.arrow
+    omega = 22.37329 * math.sqrt(a.bending_stiffness / (a.mass_per_length * a.length ** 4))
+    assert first_mode_period(case) == pytest.approx(2 * math.pi / omega, rel=1e-5)

@@ -11,7 +11,10 @@ A tune directory holds
 - ``chart.csv``: the spine chart, per draw weight [lbf] and arrow length [in] the same;
 - ``spine.png`` (the quantities against the spine, the recommended range shaded),
   ``chart.png`` (the matched spine against draw weight, one line per arrow length, the ranges as
-  bars), ``index.md`` and ``index.html``.
+  bars), ``index.md`` and ``index.html``;
+- with the seed's arrow studies: ``arrows.csv`` (per arrow and bow: t_l, T_1, t_l/T_1, the nock's
+  quiet times before t_l, k_n y(0, t_l), the scaled path's RMS difference to the standard's) and
+  ``arrows.png`` (the scaled nock paths y(0, t)/y_r against t/t_l, one panel per bow).
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from comparisons.studies.tune import KOOI_FRACTION, MIN_CLEARANCE, TuneStudy
 
 #: What a tune directory may hold (anything else there is refused, not overwritten).
 FILES = ("spine", "chart", "tune.csv", "recommendation.csv", "chart.csv", "spine.png",
-         "chart.png", "index.md", "index.html", MANIFEST)
+         "chart.png", "arrows.csv", "arrows.png", "index.md", "index.html", MANIFEST)
 
 #: The spine figure's panels: (quantity, label, scale).
 PANELS = (("clearance", "clearance [mm]", 1e3), ("gap_t_g", "gap at t_g [mm]", 1e3),
@@ -60,7 +63,10 @@ def write_tune(study: TuneStudy, out: str | Path, command: str) -> Path:
     if study.chart:
         write_rows(out / "chart.csv", study.chart)
         figures.append(chart_figure(study, out / "chart.png"))
-    blocks = page(study, command, figures)
+    if study.arrows:
+        write_rows(out / "arrows.csv", study.arrows["rows"])
+        figures.append(arrows_figure(study, out / "arrows.png"))
+    blocks = page(study, command, figures) + arrow_blocks(study)
     (out / "index.md").write_text(to_markdown(blocks))
     (out / "index.html").write_text(to_html(blocks, out, "Spine study"))
     return out
@@ -185,3 +191,45 @@ def page(study: TuneStudy, command: str, figures: list[str]) -> list:
     blocks.append(("h", 2, "Figures"))
     blocks += [("figure", name, name.removesuffix(".png")) for name in figures]
     return blocks
+
+
+def arrows_figure(study: TuneStudy, path: Path) -> str:
+    """The seed's arrows' scaled nock paths, one panel per bow."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    bows = list(dict.fromkeys(bow for _, bow in study.arrows["paths"]))
+    fig, panels = plt.subplots(1, len(bows), figsize=(5 * len(bows), 3.5), squeeze=False)
+    for panel, bow in zip(panels[0], bows):
+        for (arrow, b), (tau, y) in study.arrows["paths"].items():
+            if b == bow:
+                panel.plot(tau, y, label=arrow)
+        panel.axhline(0, color="grey", lw=0.6)
+        panel.set_xlabel("t / t_l")
+        panel.set_ylabel("y(0, t) / y_r")
+        panel.set_title(f"{bow} bow", fontsize=9)
+        panel.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path.name
+
+
+def arrow_blocks(study: TuneStudy) -> list:
+    """The page's section of the seed's arrow studies (none without them)."""
+    if not study.arrows:
+        return []
+    return [("h", 2, "The seed's arrows"),
+            ("p", ("Quiet: |y(0, t)| <= 10 % of its largest before t_l; 'ending at t_l' is the "
+                   "quiet interval that ends at t_l (Pękalski: long for the standard arrow), "
+                   "'longest' the longest in [t_r, t_l]. Collapse: the RMS difference of "
+                   "y(0, t)/y_r on t/t_l to the same bow's standard arrow, over its peak.")),
+            ("table", ["arrow", "bow", "t_l [ms]", "T_1 [ms]", "t_l/T_1",
+                       "quiet ending at t_l [ms]", "longest quiet [ms]", "k_n y(0,t_l) [N]",
+                       "collapse"],
+             [[r["arrow"], r["bow"], digits(r["t_l"] * 1e3, 4), digits(r["T_1"] * 1e3, 4),
+               digits(r["t_l_over_T_1"], 3), digits(r["quiet_ending"] * 1e3, 3),
+               digits(r["quiet_longest"] * 1e3, 3), digits(r["nock_force_jump_t_l"], 3),
+               digits(r["collapse"], 2)] for r in study.arrows["rows"]])]

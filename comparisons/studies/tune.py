@@ -24,6 +24,13 @@ in for it (the recommendation says so). The **recommended range** is the run of 
 grid spines that satisfy both criteria around the grid spine nearest the matched one (none if
 that one fails either).
 
+The **seed's arrow studies** (:func:`arrow_study`): the soft (1514), standard (1714) and stiff
+(2114) arrows with both bows; how long the nock stays near zero before t_l
+(:func:`quiet_before_exit`, Pękalski's statement) and Pękalski's similarity made computable
+(:func:`scaled_path`: y(0, t)/b against t/θ with θ = t_l and b = y_r; the dimensionless
+t_l/T_1 with T_1 the shaft's first free bending period, :func:`first_mode_period`, is the
+parameter that must match the standard's for the motions to collapse).
+
 The **spine chart** repeats this over draw weights (``bow.draw_weight``) and arrow lengths
 (``arrow.length``, at the case's draw length: a longer arrow has a longer overhang) like a
 manufacturer's chart: the matched spine and the recommended range per cell.
@@ -80,6 +87,8 @@ class TuneStudy:
         One per (draw weight, arrow length) cell (:func:`chart_rows`).
     sweeps : dict
         name -> the :class:`comparisons.studies.sweep.Sweep` behind them (``spine``, ``chart``).
+    arrows : dict
+        :func:`arrow_study` (empty unless asked for).
     """
 
     case: str
@@ -87,6 +96,7 @@ class TuneStudy:
     recommendations: list
     chart: list = field(default_factory=list)
     sweeps: dict = field(default_factory=dict)
+    arrows: dict = field(default_factory=dict)
 
 
 def spine_spec(case: str, spines=SPINES, head_masses=(), button_stiffnesses=(),
@@ -221,9 +231,10 @@ def chart_rows(sweep: sweeps.Sweep) -> list[dict]:
 
 def run_study(case: str, out: str | Path, spines=SPINES, head_masses=(), button_stiffnesses=(),
               chart: bool = True, executor_kind: str = "processes", workers: int | None = None,
-              options=None, progress=None) -> TuneStudy:
+              options=None, progress=None, arrows: bool = False) -> TuneStudy:
     """Run the spine sweep (and the chart's, if ``chart``) into the sweep directories
-    ``out/spine`` and ``out/chart`` (their caches: a stopped study continues) and evaluate them.
+    ``out/spine`` and ``out/chart`` (their caches: a stopped study continues) and evaluate them;
+    with ``arrows`` also :func:`arrow_study` (six FD runs, not cached).
 
     Raises
     ------
@@ -239,4 +250,87 @@ def run_study(case: str, out: str | Path, spines=SPINES, head_masses=(), button_
                                     progress=progress)
     rows = point_rows(found["spine"])
     return TuneStudy(case, rows, recommendations(rows),
-                     chart_rows(found["chart"]) if chart else [], found)
+                     chart_rows(found["chart"]) if chart else [], found,
+                     arrow_study(options) if arrows else {})
+
+
+# -- the seed's arrow studies (issue 17 item 6) ------------------------------------------------
+#: The seed's arrows: label -> preset (Easton 1514 soft, 1714 standard, 2114 stiff).
+ARROWS = {"soft 1514": "easton-1514-soft", "standard 1714": "kooi1998-linear",
+          "stiff 2114": "easton-2114-stiff"}
+
+#: |y_nock| <= NEAR_ZERO max|y_nock| counts as "zero" (Pękalski's fig 8B, read off a plot).
+NEAR_ZERO = 0.1
+
+#: (4.730)^2: the first free-free bending mode of a uniform beam, omega_1 l^2 sqrt(rho A / EI).
+FREE_FREE = 4.730040745 ** 2
+
+#: Points of the scaled time t/theta in [0, 1] on which the scaled nock paths are compared.
+SCALED_POINTS = 201
+
+
+def first_mode_period(case) -> float:
+    r""":math:`T_1 = 2\pi / \omega_1` [s], :math:`\omega_1 = 4.730^2 \sqrt{EI/(\rho A\,l^4)}`:
+    the first bending mode of the free shaft (no head, nock or string)."""
+    a = case.arrow
+    return 2 * math.pi / (FREE_FREE * math.sqrt(a.bending_stiffness
+                                                 / (a.mass_per_length * a.length ** 4)))
+
+
+def quiet_before_exit(result) -> dict:
+    """How long the nock stays "zero" before it leaves the string (Pękalski's statement):
+    with eps = :data:`NEAR_ZERO` max|y_nock| over [0, t_l], ``ending`` [s] the length of the
+    interval ending at t_l in which |y_nock| <= eps (0 if it is not near zero at t_l) and
+    ``longest`` [s] the longest such interval in [t_r, t_l] (sample to sample)."""
+    ev = result.events
+    t_l = ev["t_l"]
+    window = (result.t >= (ev.get("t_r") or 0.0)) & (result.t <= t_l)
+    t, y = result.t[window], np.abs(result.series["y_nock"][window])
+    quiet = y <= NEAR_ZERO * float(np.max(np.abs(result.series["y_nock"][result.t <= t_l])))
+    longest = start = 0.0
+    for k in range(len(t)):
+        if quiet[k] and (k == 0 or not quiet[k - 1]):
+            start = t[k]
+        if quiet[k]:
+            longest = max(longest, t[k] - start)
+    ending = float(t[-1] - start) if quiet[-1] else 0.0
+    return {"ending": ending, "longest": float(longest)}
+
+
+def scaled_path(result) -> np.ndarray:
+    """Pękalski's scaled nock path y(0, t)/b on t/theta = 0..1 (:data:`SCALED_POINTS`), with
+    theta = t_l (the launch's duration) and b = the finger offset y_r (the nock's lateral
+    excursion the release imposes; Pękalski's initial offset b in his model)."""
+    tau = np.linspace(0.0, 1.0, SCALED_POINTS)
+    t_l = result.events["t_l"]
+    return np.interp(tau * t_l, result.t, result.series["y_nock"]) / result.case.release.finger_offset
+
+
+def arrow_study(options=None) -> dict:
+    """The seed's three arrows with both bows (linear, and the modern recurve's E(D) by
+    :func:`comparisons.studies.bow_claims.other_bow_case`), FD at ``options``: ``rows`` per
+    arrow and bow (t_l, T_1, t_l/T_1, the quiet times, k_n y(0, t_l), ``collapse``: the RMS of
+    the scaled path's difference to the same bow's standard arrow over the standard's peak) and
+    ``paths`` {(arrow, bow): (tau, y/b)}."""
+    import fd_model.arrow
+    from comparisons.studies.bow_claims import other_bow_case
+
+    results = {}
+    for label, preset in ARROWS.items():
+        linear = load_case(preset)
+        for bow, case in (("linear", linear), ("modern", other_bow_case(linear))):
+            results[label, bow] = fd_model.arrow.solve(case, **(options or {}))
+    rows, paths = [], {}
+    for (label, bow), result in results.items():
+        path = scaled_path(result)
+        standard = scaled_path(results["standard 1714", bow])
+        paths[label, bow] = (np.linspace(0.0, 1.0, SCALED_POINTS), path)
+        t_l, period = result.events["t_l"], first_mode_period(result.case)
+        rows.append({"arrow": label, "bow": bow, "t_l": t_l, "T_1": period,
+                     "t_l_over_T_1": t_l / period} | {
+            f"quiet_{k}": v for k, v in quiet_before_exit(result).items()} | {
+            "nock_force_jump_t_l": result.case.bow.string_stiffness
+            * float(np.interp(t_l, result.t, result.series["y_nock"])),
+            "collapse": float(np.sqrt(np.mean((path - standard) ** 2))
+                              / np.max(np.abs(standard)))})
+    return {"rows": rows, "paths": paths}
