@@ -13,7 +13,8 @@ A sweep directory holds
   numeric one, every model),
   ``sensitivity.png`` (sampling designs: each quantity's first measure per key, with its
   confidence interval), ``ranking.png`` (the keys' normalized importance for every quantity,
-  :func:`importance`), ``index.md`` and ``index.html`` (the same page, figures embedded);
+  :func:`importance`), with ``agreement = true`` ``agreement.csv`` and ``agreement.png``
+  (:mod:`comparisons.studies.agreement`: the ratio per point and quantity, its map), ``index.md`` and ``index.html`` (the same page, figures embedded);
 - ``runs.jsonl``: the cache of the sweep's runs (:data:`comparisons.studies.sweep.CACHE`).
 """
 
@@ -30,6 +31,7 @@ from bowarrow.quantities import QUANTITIES
 from bowarrow.result import write_directory
 from comparisons.report.document import to_html, to_markdown
 from comparisons.report.tables import digits, one_line, write_rows
+from comparisons.studies.agreement import regions
 from comparisons.studies.sweep import CACHE, MARKER, Sweep, cache_line
 
 
@@ -79,6 +81,9 @@ def write_sweep(sweep: Sweep, out: str | Path, command: str) -> Path:
             write_rows(directory / "sensitivity.csv", sweep.sensitivity)
             figures += [sensitivity_figure(sweep, directory / "sensitivity.png"),
                         ranking_figure(sweep, directory / "ranking.png")]
+        if sweep.agreement:
+            write_rows(directory / "agreement.csv", sweep.agreement)
+            figures.append(agreement_figure(sweep, directory / "agreement.png"))
         blocks = page(sweep, command, [f for f in figures if f])
         (directory / "index.md").write_text(to_markdown(blocks))
         (directory / "index.html").write_text(to_html(blocks, directory, "Sweep"))
@@ -296,6 +301,62 @@ def ranking_figure(sweep: Sweep, path: Path) -> str | None:
     plt.close(fig)
     return path.name
 
+def agreement_figure(sweep: Sweep, path: Path) -> str | None:
+    """The agreement ratio's map: per quantity the points on the first two numeric varied keys
+    (one: against it), coloured by log10 rho, the disagreeing ones (rho > 1) circled; None
+    without a numeric key."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    axes = [a for a in sweep.spec.axes if a.unit][:2]
+    if not axes:
+        return None
+    names = list(dict.fromkeys(r["quantity"] for r in sweep.agreement))
+    columns = 4
+    lines = math.ceil(len(names) / columns)
+    fig, panels = plt.subplots(lines, columns, figsize=(12, 2.6 * lines), squeeze=False)
+    for panel, name in zip(panels.flat, names):
+        mine = [r for r in sweep.agreement if r["quantity"] == name]
+        x = np.array([r[axes[0].key] for r in mine], dtype=float)
+        y = (np.array([r[axes[1].key] for r in mine], dtype=float) if len(axes) > 1
+             else np.zeros_like(x))
+        rho = np.array([r["ratio"] for r in mine], dtype=float)
+        with np.errstate(divide="ignore"):
+            shade = np.clip(np.log10(rho), -2, 2)
+        image = panel.scatter(x, y, c=shade, cmap="coolwarm", vmin=-2, vmax=2, s=18)
+        bad = rho > 1
+        panel.scatter(x[bad], y[bad], facecolors="none", edgecolors="k", s=50, lw=0.8)
+        panel.set_title(f"{name}: {int(bad.sum())} of {len(mine)} disagree", fontsize=8)
+        panel.set_xlabel(header(axes[0].key, axes[0].unit), fontsize=7)
+        if len(axes) > 1:
+            panel.set_ylabel(header(axes[1].key, axes[1].unit), fontsize=7)
+        panel.tick_params(labelsize=6)
+    for panel in list(panels.flat)[len(names):]:
+        panel.set_visible(False)
+    fig.colorbar(image, ax=panels, label="log10 |Δ| / √(U₁² + U₂²)", shrink=0.8)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path.name
+
+
+def agreement_blocks(sweep: Sweep) -> list:
+    """The page's agreement section: the disagreeing regions (:func:`comparisons.studies.
+    agreement.regions`)."""
+    found = regions(sweep, sweep.agreement)
+    a, b = [m for m in sweep.spec.models if not m.endswith("-refined")]
+    rows = [[r["quantity"], f"{r['disagree']} of {r['of']}",
+             "; ".join(f"{k} {digits(lo, 4)} to {digits(hi, 4)}"
+                       for k, (lo, hi) in r["ranges"].items())] for r in found]
+    return [("h", 2, "Agreement"),
+            ("p", (f"{a} against {b}, each refined once (space x 2, step / 2); U = 3 |φ_refined"
+                   " − φ| / (2^p − 1), p the smaller formal order; the codes disagree where "
+                   "|Δ| / √(U₁² + U₂²) > 1 (agreement.csv, agreement.png). The known model "
+                   "differences are not subtracted.")),
+            ("table", ["quantity", "points that disagree", "over"],
+             rows or [["—", "none", ""]])]
+
 def page(sweep: Sweep, command: str, figures: list[str]) -> list:
     """The blocks of ``index.md`` / ``index.html``."""
     spec = sweep.spec
@@ -331,6 +392,8 @@ def page(sweep: Sweep, command: str, figures: list[str]) -> list:
                               f"{RANKING_MEASURE[spec.design]} over its largest (1 leads it), "
                               "averaged (ranking.png maps them).")),
                        ("table", ["rank", "key", "mean importance", "leads"], overall)]
+    if sweep.agreement:
+        blocks += agreement_blocks(sweep)
     blocks.append(("h", 2, "Figures"))
     blocks += [("figure", name, name.removesuffix(".png")) for name in figures]
     blocks += [("h", 2, "Files"), ("list", [

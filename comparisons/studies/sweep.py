@@ -18,6 +18,9 @@ A sweep spec is a TOML file::
     [options.fd]                    # a model's options for every point (optional)
     n_intervals = 64
 
+``agreement = true`` in ``[sweep]`` (two models) runs each model once refined as well and
+compares the codes point by point within their uncertainty (:mod:`comparisons.studies.agreement`).
+
 The points: ``grid`` is the Cartesian product of the lists in the order of ``[vary]`` (the last
 varies fastest; a range there needs ``n``, its ``n`` equally spaced values from ``min`` to
 ``max``); the sampling designs take ranges only, uniform on [min, max], through SALib: ``lhs``
@@ -61,6 +64,7 @@ from bowarrow.errors import CaseError, OptionError
 from bowarrow.quantities import QUANTITIES
 from bowarrow.quantities import values as quantity_values
 from bowarrow.result import MANIFEST, SUITE, check_output_directory, jsonable
+from comparisons.studies.agreement import SUFFIX, agreement, with_refined
 from comparisons.studies.runner import Task, run_tasks
 
 DESIGNS = ("grid", "lhs", "morris", "sobol")
@@ -75,7 +79,7 @@ CACHE = "runs.jsonl"
 #: The harmonics of RBD-FAST's first-order indices (SALib's M) on a Latin hypercube.
 RBD_HARMONICS = 10
 
-_SWEEP_KEYS = {"case", "models", "design", "samples", "seed", "levels"}
+_SWEEP_KEYS = {"case", "models", "design", "samples", "seed", "levels", "agreement"}
 
 
 @dataclass(frozen=True)
@@ -102,6 +106,7 @@ class Spec:
     levels: int = 4
     fixed: Mapping[str, object] = field(default_factory=dict)
     options: Mapping[str, dict] = field(default_factory=dict)
+    agreement: bool = False
 
     @property
     def problem(self) -> dict:
@@ -171,7 +176,7 @@ def load_spec(path: str | Path) -> Spec:
                                                                          where).items()),
                 _integer(head, "samples", 64, 1, where), _integer(head, "seed", 1, 0, where),
                 _integer(head, "levels", 4, 2, where), _fixed(document, where),
-                _options(document, where))
+                _options(document, where), _flag(head, "agreement", where))
     _check_design(spec, where)
     return spec
 
@@ -231,6 +236,16 @@ def _design(head: Mapping, where: _Where) -> str:
         raise CaseError(f"{where('design')}: [sweep] design = {design!r}: use one of "
                         f"{', '.join(DESIGNS)}")
     return design
+
+
+def _flag(head: Mapping, key: str, where: _Where) -> bool:
+    value = head.get(key, False)
+    if not isinstance(value, bool):
+        raise CaseError(f"{where(key)}: [sweep] {key} = {value!r}: true or false")
+    if value and len(head.get("models", ["fd"])) != 2:
+        raise CaseError(f"{where(key)}: [sweep] agreement = true compares two models; models = "
+                        f"{head.get('models', ['fd'])!r}")
+    return value
 
 
 def _integer(head: Mapping, key: str, default: int, low: int, where: _Where) -> int:
@@ -525,6 +540,8 @@ class Sweep:
         How many runs were in the cache.
     sensitivity : list of dict
         :func:`sensitivity`'s rows (empty for a grid).
+    agreement : list of dict
+        :func:`comparisons.studies.agreement.agreement`'s rows (``agreement = true`` only).
     """
 
     spec: Spec
@@ -537,6 +554,7 @@ class Sweep:
     units: dict
     cached: int = 0
     sensitivity: list = field(default_factory=list)
+    agreement: list = field(default_factory=list)
 
     def quantity(self, model: str, name: str) -> np.ndarray:
         """A quantity at every point for one model (NaN where the run failed)."""
@@ -573,6 +591,11 @@ def run(spec: Spec, out: str | Path, evaluations: Mapping[str, Evaluation] | Non
         A point that is not a valid case, a model or executor that cannot run, before any run;
         FileExistsError for an ``out`` that is not a sweep's (before anything is written)."""
     check_executor(executor_kind, workers, scheduler)
+    if spec.agreement:
+        spec, twins = with_refined(spec)
+        evaluations = dict(evaluations or {}) | {
+            twin: model_evaluation(twin.removesuffix(SUFFIX), options)
+            for twin, options in twins.items()}
     matrix, point_values, cases, evaluations = prepare(spec, evaluations)
     check_output_directory(out, MARKER)
     keys = {(i, m): run_key(case, m, evaluations[m]) for i, case in enumerate(cases)
@@ -594,6 +617,7 @@ def run(spec: Spec, out: str | Path, evaluations: Mapping[str, Evaluation] | Non
     with open_cache(Path(out)) as cache, executor(executor_kind, workers, scheduler) as pool:
         _solve(todo, evaluations, pool, workers, cache, records, say)
     sweep.sensitivity = sensitivity(sweep) if spec.design != "grid" else []
+    sweep.agreement = agreement(sweep) if spec.agreement else []
     return sweep
 
 
