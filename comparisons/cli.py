@@ -614,7 +614,8 @@ def cmd_tune(args) -> None:
                          + (["--arrows"] if args.arrows else []))
     out = write_tune(study, args.out, command)
     for rec in study.recommendations:
-        print(f"spine of {args.case}: {rec['reason']}")
+        given = ", ".join(f"{k} = {v:.6g}" for k, v in rec.items() if "." in k)
+        print(f"spine of {args.case}{' at ' + given if given else ''}: {rec['reason']}")
     print(f"wrote {out}/index.md")
 
 

@@ -186,8 +186,8 @@ def recommend(rows: list[dict]) -> dict:
         r = rows[centre]
         why = "does not clear the button" if not r["clears"] else "misses Kooi's window"
         return found | {"reason": f"{where}; at {spines[centre]:.0f} the arrow {why} "
-                        f"(clearance {r['clearance'] * 1e3:.2f} mm, t_cross - t_l = "
-                        f"{r['kooi_offset'] * 1e3:.2f} ms): no spine recommended"}
+                        f"(clearance {r['clearance'] * 1e3:.2f} mm, {_kooi_text(r)}): no spine "
+                        "recommended"}
     low = high = centre
     while low > 0 and good[low - 1]:
         low -= 1
@@ -199,6 +199,13 @@ def recommend(rows: list[dict]) -> dict:
         f"(t_g - t_l) of t_l" + _beyond(rows, low, high))}
 
 
+def _kooi_text(row: dict) -> str:
+    """t_cross - t_l of a row in words."""
+    if math.isnan(row["kooi_offset"]):
+        return "the nock does not cross the median plane between t_r and t_g"
+    return f"t_cross - t_l = {row['kooi_offset'] * 1e3:.2f} ms"
+
+
 def _beyond(rows: list[dict], low: int, high: int) -> str:
     """Why the spines just outside the range fail."""
     parts = []
@@ -206,7 +213,7 @@ def _beyond(rows: list[dict], low: int, high: int) -> str:
         if 0 <= k < len(rows):
             r = rows[k]
             why = (f"clearance {r['clearance'] * 1e3:.2f} mm" if not r["clears"] else
-                   f"t_cross - t_l = {r['kooi_offset'] * 1e3:.2f} ms")
+                   _kooi_text(r))
             parts.append(f"{side} ({r['arrow.spine']:.0f}): {why}")
     return ("; " + ", ".join(parts)) if parts else ""
 
