@@ -41,6 +41,11 @@ DEFAULTS = {"bow": "generic-recurve-66", "n_limb": 16, "n_string": 32, "n_elemen
             "newton_atol": 1e-7, "event_tol": 1e-9, "static_rtol": 1e-7,
             "string_grading": "auto", "string_contact": "auto", "contact_stiffness": 1e6}
 
+#: The nock holds the string both ways (a snap-on nock) until the last HOLD_UNTIL of the power
+#: stroke l_n - l_0: before, the string's and the arrow's axial waves make E change sign
+#: momentarily (undamped), and a first E <= 0 there is not the arrow leaving the string.
+HOLD_UNTIL = 0.1
+
 METHOD = ("reduced first step of the whole shot: the Exudyn bow (one limb, ANCFCable2D, and "
           "the half string, all doubled) in its plane, the string in 3D (a lateral coordinate "
           "per string node), the arrow's ANCFCable2D bending normal to the bow's plane on the "
@@ -74,9 +79,12 @@ def check_options(options: dict) -> dict:
                 value, str):
             if not (isinstance(value, int) and value >= 1):
                 raise OptionError(f"option {name} = {value!r}: must be an integer >= 1")
-        elif isinstance(default, float) and not (isinstance(value, (int, float))
-                                                 and math.isfinite(value) and value > 0):
-            raise OptionError(f"option {name} = {value!r}: must be a number > 0")
+        elif isinstance(default, float):
+            least = 0.0 if name == "axial_damping" else None
+            if not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                    and math.isfinite(value) and (value > 0 or value == least)):
+                raise OptionError(f"option {name} = {value!r}: must be a number "
+                                  f"{'>= 0' if least is not None else '> 0'}")
     if opts["spectral_radius"] > 1:
         raise OptionError(f"option spectral_radius = {opts['spectral_radius']!r}: in (0, 1]")
     return opts
@@ -128,13 +136,16 @@ def _integrate(model: ShotModel, runner: ShotRunner, case: Case) -> dict:
     runner.advance(t_r)
     mbs.SetObjectParameter(model.arrow.finger, "activeConnector", False)
     nock = mbs.GetNodeODE2Index(model.arrow.nodes[0])
+
+    def x_nock():
+        return float(mbs.systemData.GetODE2Coordinates()[nock])
+
+    stroke = case.bow.draw_length - case.bow.brace_height
+    runner.advance_to(x_nock, (1 - HOLD_UNTIL) * stroke, stroke, t_max)
     t_l = runner.advance_to(lambda: -runner.axial_force(), 0.0, max(runner.force), t_max)
     runner.force[-1] = 0.0
     for item in (model.axial, model.lateral):
         mbs.SetObjectParameter(item, "activeConnector", False)
-
-    def x_nock():
-        return float(mbs.systemData.GetODE2Coordinates()[nock])
 
     t_g = runner.advance_to(x_nock, case.grip_position, case.grip_position, t_max)
     return {"t_r": t_r, "t_l": t_l, "t_g": t_g}

@@ -4,7 +4,8 @@ Segments (:class:`multibody.engine.SegmentSolver`, fixed step, no adaptive step,
 
 1. 0 to t_r (the shared rigid forward motion's end of the finger release, a time event): the
    fingers hold the nock's lateral path; then the finger constraint is off;
-2. to the separation t_l: the first accepted step whose axial coupling force E <= 0 (the string
+2. to the separation t_l: after the nock has held the string both ways to the last tenth of the
+   power stroke (``multibody.shot.HOLD_UNTIL``), the first accepted step whose axial coupling force E <= 0 (the string
    would pull the arrow back) stops the segment, and the final step's length from the last
    record with E > 0 is found by the secant method until |E| <= ``event_tol`` x max E; then the
    axial and lateral couplings are off (the arrow has left the string);

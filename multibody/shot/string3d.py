@@ -48,6 +48,7 @@ class String3D:
         lateral = 4 + 2 * self.n + np.arange(self.n)
         mass[lateral, lateral] = model.string_masses[1:]
         self.masses = np.asarray(model.string_masses[1:], dtype=float)
+        self._table = self._dof_table()
         for spring in model.springs:
             mbs.SetObjectParameter(spring, "activeConnector", False)
         self.item = mbs.AddObject(ObjectGenericODE2(
@@ -81,43 +82,39 @@ class String3D:
         z_t = np.asarray(q_t)[..., 4 + 2 * self.n:]
         return 0.5 * np.sum(self.masses * z_t ** 2, axis=-1)
 
-    def _dofs(self, i: int) -> list:
-        """The element's coordinates of point i as (u, w, z) indices (None: fixed, z of the
-        tip)."""
-        if i == 0:
-            return [0, 1, None]
-        return [4 + 2 * (i - 1), 5 + 2 * (i - 1), 4 + 2 * self.n + i - 1]
+    def _dof_table(self) -> np.ndarray:
+        """(n, 6) element coordinates of (u, w, z) of both ends of every segment; the tip's
+        fixed z goes to a scratch slot (index ``size``), dropped after assembly."""
+        rows = []
+        for i in range(self.n):
+            ends = []
+            for j in (i, i + 1):
+                ends += ([0, 1, -1] if j == 0 else
+                         [4 + 2 * (j - 1), 5 + 2 * (j - 1), 4 + 2 * self.n + j - 1])
+            rows.append(ends)
+        table = np.array(rows)
+        return np.where(table < 0, self.size, table)
 
     # -- Exudyn user functions ----------------------------------------------------------------
-    def force_user_function(self, mbs, t, item, q, q_t):
-        p = self.points(q)
-        d = np.diff(p, axis=0)
+    def _segments(self, q):
+        d = np.diff(self.points(q), axis=0)
         length = np.linalg.norm(d, axis=1)
-        pull = (self.k * (length - self.rest) / length)[:, None] * d     # T_i n_i
-        force = np.zeros(self.size)
-        for i in range(self.n):
-            for j, dof in enumerate(self._dofs(i)):
-                if dof is not None:
-                    force[dof] += pull[i, j]
-            for j, dof in enumerate(self._dofs(i + 1)):
-                force[dof] -= pull[i, j]
-        return force
+        return d, length, self.k * (length - self.rest)
+
+    def force_user_function(self, mbs, t, item, q, q_t):
+        d, length, tension = self._segments(q)
+        pull = (tension / length)[:, None] * d                     # T_i n_i, on the first end
+        force = np.zeros(self.size + 1)
+        np.add.at(force, self._table, np.hstack([pull, -pull]))
+        return force[:-1]
 
     def jacobian_user_function(self, mbs, t, item, q, q_t, f_ode2, f_ode2_t):
-        p = self.points(q)
-        d = np.diff(p, axis=0)
-        length = np.linalg.norm(d, axis=1)
-        jac = np.zeros((self.size, self.size))
-        eye = np.eye(3)
-        for i in range(self.n):
-            n = d[i] / length[i]
-            tension = self.k[i] * (length[i] - self.rest[i])
-            block = self.k[i] * np.outer(n, n) + tension / length[i] * (eye - np.outer(n, n))
-            ends = (self._dofs(i), self._dofs(i + 1))
-            for a, sa in zip(ends, (-1.0, 1.0)):
-                for b, sb in zip(ends, (-1.0, 1.0)):
-                    for ja, da in enumerate(a):
-                        for jb, db in enumerate(b):
-                            if da is not None and db is not None:
-                                jac[da, db] += f_ode2 * sa * sb * block[ja, jb]
-        return jac
+        d, length, tension = self._segments(q)
+        n = d / length[:, None]
+        nn = n[:, :, None] * n[:, None, :]
+        block = (self.k[:, None, None] * nn
+                 + (tension / length)[:, None, None] * (np.eye(3) - nn))   # (n, 3, 3)
+        six = np.block([[block, -block], [-block, block]])                 # (n, 6, 6)
+        jac = np.zeros((self.size + 1, self.size + 1))
+        np.add.at(jac, (self._table[:, :, None], self._table[:, None, :]), f_ode2 * six)
+        return jac[:-1, :-1]
