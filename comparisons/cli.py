@@ -755,6 +755,56 @@ def add_sweep(sub) -> None:
     p.set_defaults(func=cmd_sweep)
 
 
+def cmd_shot(args) -> None:
+    """``paradox shot``: the whole shot in one Exudyn system against the decoupled chain."""
+    import csv
+    import json
+
+    from bowarrow.case_file import load_case
+    from bowarrow.result import write_directory
+    from comparisons.studies import shot as study
+    from multibody.shot import check_options, shot
+
+    case = load_case(args.case, args.set)
+    options = parse_options(args.opt)
+    check_options(options)
+    progress(f"the whole shot of {case.name} ...")
+    run = shot(case, **options)
+    progress("the decoupled chain (the case's E(D) into the FD reference) ...")
+    reference = registry.get("fd").solve_function()(case)
+    summary = study.compare(run.result, run.columns, reference)
+
+    def fill(tmp):
+        run.result.write(tmp / "shot")
+        reference.write(tmp / "fd")
+        with open(tmp / "shot.csv", "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(run.columns)
+            writer.writerows(zip(*run.columns.values()))
+        (tmp / "shot.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+
+    out = write_directory(args.out, fill, "shot.json")
+    for name, (a, b, d) in summary["quantities"].items():
+        print(f"{name:16s} shot {a:12.6g}  fd {b:12.6g}  difference {d:+.4g}")
+    k = summary["stiffness"]
+    print(f"lateral stiffness at the nock 2T/L: {k['k_tension_t0_N_per_m']:.4g} N/m at t = 0, "
+          f"{k['k_tension_t_l_N_per_m']:.4g} at t_l, mean {k['k_tension_mean_N_per_m']:.4g}; "
+          f"-F/y quartiles {', '.join(f'{x:.4g}' for x in k['k_eff_quartiles_N_per_m'])}; "
+          f"the seed's k_ys eta_b {k['seed_k_n_N_per_m']:.4g} N/m")
+    print(f"wrote {out}/ ({run.result.wall_time:.1f} s for the shot)")
+
+
+def add_shot(sub) -> None:
+    p = sub.add_parser("shot", help="the whole shot in one Exudyn system (bow, 3D string, arrow) "
+                       "against the decoupled chain (the case's E(D) into the FD reference)")
+    _case_argument(p)
+    p.add_argument("--out", required=True, help="directory to write")
+    p.add_argument("--opt", action="append", default=[], metavar="KEY=VALUE",
+                   help="option of the whole shot (repeatable), e.g. bow=straight-validation, "
+                        "n_string=16")
+    p.set_defaults(func=cmd_shot)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="paradox", description="The archer's paradox: "
                                      "cross-validated arrow-launch models (Kooi 1998).")
@@ -769,7 +819,7 @@ def build_parser() -> argparse.ArgumentParser:
     _case_argument(p)
     p.set_defaults(func=cmd_show)
     for add in (add_run, add_report, add_converge, add_contact, add_difference, add_bow,
-                add_sweep, add_claims):
+                add_sweep, add_claims, add_shot):
         add(sub)
     return parser
 

@@ -132,3 +132,21 @@ def test_a_rigid_arrow_without_lateral_motion_gives_the_bow_models_release():
     rms = np.sqrt(np.mean((r.series["E"][late] - e_bow) ** 2))
     print(f"E(t) RMS difference {rms:.3g} N of {e_bow.max():.4g} N")
     assert rms < 1e-2 * e_bow.max()
+
+
+def test_paradox_shot_writes_both_runs_and_the_comparison(tmp_path):
+    import json
+
+    from comparisons.cli import main
+
+    out = tmp_path / "shot"
+    assert main(["shot", "kooi1998-linear", "--out", str(out)]
+                + [a for k, v in COARSE.items() for a in ("--opt", f"{k}={v}")]) == 0
+    summary = json.loads((out / "shot.json").read_text())
+    assert {"quantities", "contact_intervals", "nock_path", "stiffness"} <= set(summary)
+    assert summary["stiffness"]["seed_k_n_N_per_m"] == pytest.approx(270 * 0.75)
+    assert (out / "shot" / "timeseries.csv").exists() and (out / "fd" / "summary.json").exists()
+    header = (out / "shot.csv").read_text().splitlines()[0].split(",")
+    assert {"tension", "k_tension", "k_eff", "energy_residual"} <= set(header)
+    assert main(["shot", "kooi1998-linear", "--out", str(tmp_path / "x"),
+                 "--opt", "n_string=0"]) == 2
