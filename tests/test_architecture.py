@@ -5,7 +5,9 @@
 - a solver package (``fd_model.arrow``, ``fd_model.pekalski``, ``fd_model.bow``,
   ``multibody.arrow``, ``multibody.bow``, ``multibody.mujoco``) imports no other solver package and nothing of
   ``comparisons``; ``multibody.engine`` and ``multibody.ancf`` are the Exudyn helpers both
-  Exudyn models share;
+  Exudyn models share; ``multibody.shot`` (the whole shot in one Exudyn system) is the one
+  composite: it builds the bow's and the arrow's Exudyn items into one system, so it may import
+  ``multibody.bow`` and ``multibody.arrow`` (and they not it);
 - ``comparisons.studies`` (compute) imports nothing of ``comparisons.report`` or the CLI;
 - no module imports a private name (``_x``) of another module;
 - the CLI module loads neither matplotlib, Exudyn nor a solver (``paradox --help`` is fast).
@@ -25,7 +27,9 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("bowarrow", "fd_model", "multibody", "comparisons")
 SOLVER_PACKAGES = ("fd_model.arrow", "fd_model.pekalski", "fd_model.bow", "multibody.arrow",
-                   "multibody.bow", "multibody.mujoco")
+                   "multibody.bow", "multibody.mujoco", "multibody.shot")
+#: Solver packages that compose others of the same engine: package -> what it may import.
+COMPOSITES = {"multibody.shot": ("multibody.arrow", "multibody.bow")}
 
 
 def module_name(path: Path) -> str:
@@ -130,7 +134,8 @@ def test_no_solver_package_imports_another_or_the_comparisons():
     def rule(module, target):
         mine, theirs = layer(module), layer(target)
         if mine in SOLVER_PACKAGES:
-            if theirs in SOLVER_PACKAGES and theirs != mine:
+            if theirs in SOLVER_PACKAGES and theirs != mine \
+                    and theirs not in COMPOSITES.get(mine, ()):
                 return "a solver package imports another solver package"
             if target.startswith("comparisons"):
                 return "a solver imports the comparisons"
