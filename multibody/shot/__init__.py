@@ -39,7 +39,8 @@ from multibody.shot.run import ShotRunner
 DEFAULTS = {"bow": "generic-recurve-66", "n_limb": 16, "n_string": 32, "n_elements": 16,
             "step": 1e-5, "spectral_radius": 0.8, "axial_damping": 20.0, "newton_rtol": 1e-8,
             "newton_atol": 1e-7, "event_tol": 1e-9, "static_rtol": 1e-7,
-            "string_grading": "auto", "string_contact": "auto", "contact_stiffness": 1e6}
+            "string_grading": "auto", "string_contact": "auto", "contact_stiffness": 1e6,
+            "string_lateral": "3d"}
 
 #: The nock holds the string both ways (a snap-on nock) until the last HOLD_UNTIL of the power
 #: stroke l_n - l_0: before, the string's and the arrow's axial waves make E change sign
@@ -75,9 +76,8 @@ def check_options(options: dict) -> dict:
     opts = dict(DEFAULTS, **options)
     for name, default in DEFAULTS.items():
         value = opts[name]
-        if isinstance(default, int) and not isinstance(default, bool) and not isinstance(
-                value, str):
-            if not (isinstance(value, int) and value >= 1):
+        if isinstance(default, int):
+            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
                 raise OptionError(f"option {name} = {value!r}: must be an integer >= 1")
         elif isinstance(default, float):
             least = 0.0 if name == "axial_damping" else None
@@ -85,6 +85,9 @@ def check_options(options: dict) -> dict:
                     and math.isfinite(value) and (value > 0 or value == least)):
                 raise OptionError(f"option {name} = {value!r}: must be a number "
                                   f"{'>= 0' if least is not None else '> 0'}")
+    if opts["string_lateral"] not in ("3d", "spring"):
+        raise OptionError(f"option string_lateral = {opts['string_lateral']!r}: '3d' (the "
+                          "string's tension and lateral inertia) or 'spring' (k_n = eta_b k_ys)")
     if opts["spectral_radius"] > 1:
         raise OptionError(f"option spectral_radius = {opts['spectral_radius']!r}: in (0, 1]")
     return opts
@@ -109,7 +112,9 @@ def shot(case: Case, **options) -> Shot:
         ``string_grading``, ``string_contact``, ``contact_stiffness`` [N/m], ``static_rtol``
         (the Exudyn bow's), ``n_elements`` (arrow), ``axial_damping`` [N s] (arrow),
         ``step`` [s], ``spectral_radius``, ``newton_rtol``, ``newton_atol`` [N],
-        ``event_tol`` (E at the separation over max E; X_nock at t_g over l_n).
+        ``event_tol`` (E at the separation over max E; X_nock at t_g over l_n),
+        ``string_lateral`` ('3d': the string holds the nock laterally; 'spring': the constant
+        k_n = eta_b k_ys of the case instead, the decoupled chain's lateral cut).
 
     Raises
     ------
@@ -213,6 +218,8 @@ def _shot_columns(model: ShotModel, times, q, q_t, series, lateral, energy) -> d
     arrow = sum(energy[k] for k in ("forward_kinetic", "lateral_kinetic", "bending",
                                     "button_spring", "axial_strain", "axial_damping_loss"))
     total = limb + strings + arrow - energy["work_fingers"] - energy["work_slide"]
+    if model.lateral_spring is not None:
+        total = total + energy["string_spring"]
     return {"t": times, "E": series["E"], "tension": tension, "chord": chord,
             "lateral_force": lateral, "k_eff": k_eff, "k_tension": 2 * tension / chord,
             "limb_energy": limb, "string_energy": strings, "arrow_energy": arrow,

@@ -25,7 +25,10 @@ Items (SI):
   (:class:`multibody.arrow.button.PointSpringButton`);
 - the nock on the string: ``CoordinateConstraint`` X_nock = -(u_nock - l_n) (the string pushes
   the nock axially; its multiplier is E) and Y_nock = z_nock (the nock groove holds it
-  laterally), both switched off when the arrow leaves the string;
+  laterally), both switched off when the arrow leaves the string; or, with ``string_lateral =
+  'spring'`` (the decoupled chain's lateral cut, for the limit test), no lateral tie to the
+  string: a ``CoordinateSpringDamper`` ground - nock Y of the case's k_n = eta_b k_ys instead
+  (the string's lateral inertia and tension out of it), off at the same time;
 - the fingers: ``CoordinateConstraint`` ground - arrow nock Y with the offset
   ``ForwardMotion(case).nock_at(t)`` (the shared rigid s(t), as the arrow model), off at t_r;
   through the nock groove it moves the string's centre too.
@@ -40,6 +43,7 @@ import exudyn.beams
 import numpy as np
 from exudyn.itemInterface import (
     CoordinateConstraint,
+    CoordinateSpringDamper,
     MarkerNodeCoordinate,
     NodePointGround,
     ObjectANCFCable2D,
@@ -68,8 +72,9 @@ class ShotModel:
     string: String3D
     arrow: ArrowModel
     axial: int       #: constraint X_nock = -(u_nock - l_n); its multiplier gives E
-    lateral: int     #: constraint Y_nock = z_nock
+    lateral: int     #: constraint Y_nock = z_nock, or the spring k_n (``lateral_spring``)
     stored_coordinates: np.ndarray  #: the bow's static full-draw coordinates
+    lateral_spring: float | None = None  #: k_n [N/m] of the 'spring' cut, None: the 3D string
 
     def string_coordinates(self) -> np.ndarray:
         """ODE2 indices of the string element's coordinates (tip, string nodes, z)."""
@@ -116,7 +121,8 @@ def build(case: Case, design: BowDesign, opts: dict) -> ShotModel:
     """The strung bow at full draw with the arrow on its nock, assembled, at rest.
 
     ``opts``: ``n_limb``, ``n_string``, ``string_grading`` (a number), ``contact`` (k_c [N/m]
-    of the half model or None), ``static_rtol``, ``n_elements``, ``axial_damping`` [N s]."""
+    of the half model or None), ``static_rtol``, ``n_elements``, ``axial_damping`` [N s],
+    ``string_lateral`` ('3d' or 'spring')."""
     check_shot_case(case, design)
     doubled = whole_bow(design)
     contact = None if opts["contact"] is None else 2 * opts["contact"]
@@ -138,8 +144,13 @@ def build(case: Case, design: BowDesign, opts: dict) -> ShotModel:
 
     axial = mbs.AddObject(CoordinateConstraint(
         markerNumbers=[coordinate(bow.string_nodes[-1], 0), coordinate(nock, 0)], factor1=-1.0))
-    lateral = mbs.AddObject(CoordinateConstraint(
-        markerNumbers=[coordinate(string.lateral_nodes[-1], 0), coordinate(nock, 1)]))
+    k_n = case.bow.string_stiffness if opts["string_lateral"] == "spring" else None
+    if k_n is None:
+        lateral = mbs.AddObject(CoordinateConstraint(
+            markerNumbers=[coordinate(string.lateral_nodes[-1], 0), coordinate(nock, 1)]))
+    else:
+        lateral = mbs.AddObject(CoordinateSpringDamper(
+            markerNumbers=[m_ground, coordinate(nock, 1)], stiffness=k_n))
     nock_at = arrow.motion.nock_at
 
     def offset(mbs_, t, item, l_offset):
@@ -149,7 +160,7 @@ def build(case: Case, design: BowDesign, opts: dict) -> ShotModel:
                                                       offsetUserFunction=offset))
     mbs.SetObjectParameter(bow.draw, "activeConnector", False)
     mbs.Assemble()
-    return ShotModel(bow, string, arrow, axial, lateral, q)
+    return ShotModel(bow, string, arrow, axial, lateral, q, k_n)
 
 
 def _arrow(mbs, case: Case, n_elements: int, axial_damping: float) -> ArrowModel:

@@ -61,6 +61,17 @@ class ShotRunner(SegmentSolver):
         """E [N]: the string's push on the arrow's nock toward +X (0 once it has left)."""
         return self._output(self.shot.axial)
 
+    def lateral_force(self) -> float:
+        """F_lat [N]: the string's lateral force on the arrow's nock (+Y; 0 once it has left)."""
+        shot = self.shot
+        if shot.lateral_spring is None:
+            return -self._output(shot.lateral)
+        if not self.mbs.GetObjectParameter(shot.lateral, "activeConnector"):
+            return 0.0
+        y = self.mbs.systemData.GetODE2Coordinates()[
+            self.mbs.GetNodeODE2Index(shot.arrow.nodes[0]) + 1]
+        return -shot.lateral_spring * float(y)
+
     def record(self, t: float) -> None:
         sd = self.mbs.systemData
         if self.times and abs(self.times[-1] - t) <= TIME_EPS:
@@ -69,7 +80,7 @@ class ShotRunner(SegmentSolver):
         self.q.append(np.array(sd.GetODE2Coordinates()))
         self.q_t.append(np.array(sd.GetODE2Coordinates_t()))
         self.force.append(self.axial_force())
-        self.lateral.append(-self._output(self.shot.lateral))
+        self.lateral.append(self.lateral_force())
         self.finger.append(-self._output(self.shot.arrow.finger))
         self._states = (self._states + [sd.GetSystemState()])[-2:]
 
