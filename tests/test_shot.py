@@ -150,3 +150,34 @@ def test_paradox_shot_writes_both_runs_and_the_comparison(tmp_path):
     assert {"tension", "k_tension", "k_eff", "energy_residual"} <= set(header)
     assert main(["shot", "kooi1998-linear", "--out", str(tmp_path / "x"),
                  "--opt", "n_string=0"]) == 2
+
+
+@pytest.mark.slow
+def test_the_constant_string_spring_gives_the_decoupled_arrows_nock_path():
+    """string_lateral = 'spring' (k_n = eta_b k_ys on the nock, no string tension or lateral
+    inertia in it) on kooi1998-modern at the defaults against the decoupled Exudyn arrow on the
+    bow's E(D) (measured: nock path max 0.11 mm of its 9.67 mm peak, t_f 2.2 us, peak |R|
+    1.2e-3 N; about 60 s)."""
+    from bowarrow import models, quantities
+
+    case = load_case("kooi1998-modern")
+    coupled = shot(case, string_lateral="spring").result
+    decoupled = models.get("exudyn").solve_function()(case)
+    end = min(coupled.events["t_g"], decoupled.events["t_g"])
+    t = decoupled.t[decoupled.t <= end]
+    path = np.interp(t, coupled.t, coupled.series["y_nock"]) - np.interp(
+        t, decoupled.t, decoupled.series["y_nock"])
+    assert np.abs(path).max() < 0.02 * np.abs(decoupled.series["y_nock"]).max()
+    a, b = quantities.values(coupled), quantities.values(decoupled)
+    assert a["t_f"] == pytest.approx(b["t_f"], abs=1e-5)
+    assert a["peak_R"] == pytest.approx(b["peak_R"], rel=1e-2)
+
+
+def test_the_tension_spring_pushes_with_the_strings_current_tension_over_its_chord():
+    """string_lateral = 'tension': F_lat = -(2T/L) y_nock at every record on the string."""
+    run = shot(load_case("kooi1998-linear"), **COARSE, string_lateral="tension")
+    c, r = run.columns, run.result
+    on = r.t < r.events["t_l"]
+    expected = -c["k_tension"][on] * r.series["y_nock"][on]
+    assert np.abs(c["lateral_force"][on] - expected).max() < 1e-9 * np.abs(expected).max()
+    assert np.abs(expected).max() > 0.1

@@ -85,9 +85,10 @@ def check_options(options: dict) -> dict:
                     and math.isfinite(value) and (value > 0 or value == least)):
                 raise OptionError(f"option {name} = {value!r}: must be a number "
                                   f"{'>= 0' if least is not None else '> 0'}")
-    if opts["string_lateral"] not in ("3d", "spring"):
+    if opts["string_lateral"] not in ("3d", "spring", "tension"):
         raise OptionError(f"option string_lateral = {opts['string_lateral']!r}: '3d' (the "
-                          "string's tension and lateral inertia) or 'spring' (k_n = eta_b k_ys)")
+                          "string's tension and lateral inertia), 'spring' (k_n = eta_b k_ys) "
+                          "or 'tension' (2T/L of the current tension, no lateral inertia)")
     if opts["spectral_radius"] > 1:
         raise OptionError(f"option spectral_radius = {opts['spectral_radius']!r}: in (0, 1]")
     return opts
@@ -114,7 +115,8 @@ def shot(case: Case, **options) -> Shot:
         ``step`` [s], ``spectral_radius``, ``newton_rtol``, ``newton_atol`` [N],
         ``event_tol`` (E at the separation over max E; X_nock at t_g over l_n),
         ``string_lateral`` ('3d': the string holds the nock laterally; 'spring': the constant
-        k_n = eta_b k_ys of the case instead, the decoupled chain's lateral cut).
+        k_n = eta_b k_ys of the case instead, the decoupled chain's lateral cut; 'tension': a
+        spring of the string's current 2T/L, without its lateral inertia).
 
     Raises
     ------
@@ -218,7 +220,7 @@ def _shot_columns(model: ShotModel, times, q, q_t, series, lateral, energy) -> d
     arrow = sum(energy[k] for k in ("forward_kinetic", "lateral_kinetic", "bending",
                                     "button_spring", "axial_strain", "axial_damping_loss"))
     total = limb + strings + arrow - energy["work_fingers"] - energy["work_slide"]
-    if model.lateral_spring is not None:
+    if model.lateral_spring is not None:     # exact for 'spring'; 'tension' does not close
         total = total + energy["string_spring"]
     return {"t": times, "E": series["E"], "tension": tension, "chord": chord,
             "lateral_force": lateral, "k_eff": k_eff, "k_tension": 2 * tension / chord,

@@ -37,6 +37,7 @@ Items (SI):
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import exudyn.beams
@@ -72,9 +73,19 @@ class ShotModel:
     string: String3D
     arrow: ArrowModel
     axial: int       #: constraint X_nock = -(u_nock - l_n); its multiplier gives E
-    lateral: int     #: constraint Y_nock = z_nock, or the spring k_n (``lateral_spring``)
+    lateral: int     #: constraint Y_nock = z_nock, or the spring of ``lateral_spring``
     stored_coordinates: np.ndarray  #: the bow's static full-draw coordinates
-    lateral_spring: float | None = None  #: k_n [N/m] of the 'spring' cut, None: the 3D string
+    #: () -> the lateral spring's stiffness now [N/m] ('spring', 'tension'); None: the 3D string
+    lateral_spring: Callable[[], float] | None = None
+
+    def tension_stiffness(self) -> float:
+        """2T/L [N/m] now: the doubled half string's nock-segment tension (2 T) over the chord
+        L from the limb tip to the nock in the bow's plane (a straight massless string)."""
+        q = self.bow.mbs.systemData.GetODE2Coordinates()
+        qs = np.asarray(q)[self.string_coordinates()]
+        pts = self.string.points(qs)
+        chord = float(np.hypot(*(pts[-1, :2] - pts[0, :2])))
+        return float(self.string.tension(qs)[-1]) / chord
 
     def string_coordinates(self) -> np.ndarray:
         """ODE2 indices of the string element's coordinates (tip, string nodes, z)."""
@@ -122,7 +133,7 @@ def build(case: Case, design: BowDesign, opts: dict) -> ShotModel:
 
     ``opts``: ``n_limb``, ``n_string``, ``string_grading`` (a number), ``contact`` (k_c [N/m]
     of the half model or None), ``static_rtol``, ``n_elements``, ``axial_damping`` [N s],
-    ``string_lateral`` ('3d' or 'spring')."""
+    ``string_lateral`` ('3d', 'spring' or 'tension')."""
     check_shot_case(case, design)
     doubled = whole_bow(design)
     contact = None if opts["contact"] is None else 2 * opts["contact"]
@@ -144,13 +155,20 @@ def build(case: Case, design: BowDesign, opts: dict) -> ShotModel:
 
     axial = mbs.AddObject(CoordinateConstraint(
         markerNumbers=[coordinate(bow.string_nodes[-1], 0), coordinate(nock, 0)], factor1=-1.0))
-    k_n = case.bow.string_stiffness if opts["string_lateral"] == "spring" else None
-    if k_n is None:
-        lateral = mbs.AddObject(CoordinateConstraint(
+    shot = ShotModel(bow, string, arrow, axial, -1, q)
+    if opts["string_lateral"] == "3d":
+        shot.lateral = mbs.AddObject(CoordinateConstraint(
             markerNumbers=[coordinate(string.lateral_nodes[-1], 0), coordinate(nock, 1)]))
     else:
-        lateral = mbs.AddObject(CoordinateSpringDamper(
-            markerNumbers=[m_ground, coordinate(nock, 1)], stiffness=k_n))
+        k_n = case.bow.string_stiffness
+        shot.lateral_spring = ((lambda: k_n) if opts["string_lateral"] == "spring"
+                               else shot.tension_stiffness)
+
+        def spring(mbs_, t, item, u, v, k, d, offset):
+            return shot.lateral_spring() * u       # the nock gets -k u
+
+        shot.lateral = mbs.AddObject(CoordinateSpringDamper(
+            markerNumbers=[m_ground, coordinate(nock, 1)], springForceUserFunction=spring))
     nock_at = arrow.motion.nock_at
 
     def offset(mbs_, t, item, l_offset):
@@ -160,7 +178,7 @@ def build(case: Case, design: BowDesign, opts: dict) -> ShotModel:
                                                       offsetUserFunction=offset))
     mbs.SetObjectParameter(bow.draw, "activeConnector", False)
     mbs.Assemble()
-    return ShotModel(bow, string, arrow, axial, lateral, q, k_n)
+    return shot
 
 
 def _arrow(mbs, case: Case, n_elements: int, axial_damping: float) -> ArrowModel:

@@ -70,7 +70,7 @@ class ShotRunner(SegmentSolver):
             return 0.0
         y = self.mbs.systemData.GetODE2Coordinates()[
             self.mbs.GetNodeODE2Index(shot.arrow.nodes[0]) + 1]
-        return -shot.lateral_spring * float(y)
+        return -shot.lateral_spring() * float(y)
 
     def record(self, t: float) -> None:
         sd = self.mbs.systemData
