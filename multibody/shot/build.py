@@ -146,23 +146,32 @@ def build(case: Case, design: BowDesign, opts: dict) -> ShotModel:
         mbs.SetNodeParameter(node, "initialCoordinates", [float(x) for x in q[start:start + size]])
     string = String3D(bow)
     arrow = _arrow(mbs, case, opts["n_elements"], opts["axial_damping"])
+    shot = ShotModel(bow, string, arrow, -1, -1, q)
+    _couple(shot, opts["string_lateral"])
+    mbs.SetObjectParameter(bow.draw, "activeConnector", False)
+    mbs.Assemble()
+    return shot
+
+
+def _couple(shot: ShotModel, lateral: str) -> None:
+    """The nock on the string (axial constraint, the lateral hold of ``lateral``) and the
+    fingers, into ``shot``'s system."""
+    mbs, arrow, nock = shot.bow.mbs, shot.arrow, shot.arrow.nodes[0]
     ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0, 0, 0]))
     m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
-    nock = arrow.nodes[0]
 
     def coordinate(node, c):
         return mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=c))
 
-    axial = mbs.AddObject(CoordinateConstraint(
-        markerNumbers=[coordinate(bow.string_nodes[-1], 0), coordinate(nock, 0)], factor1=-1.0))
-    shot = ShotModel(bow, string, arrow, axial, -1, q)
-    if opts["string_lateral"] == "3d":
+    shot.axial = mbs.AddObject(CoordinateConstraint(
+        markerNumbers=[coordinate(shot.bow.string_nodes[-1], 0), coordinate(nock, 0)],
+        factor1=-1.0))
+    if lateral == "3d":
         shot.lateral = mbs.AddObject(CoordinateConstraint(
-            markerNumbers=[coordinate(string.lateral_nodes[-1], 0), coordinate(nock, 1)]))
+            markerNumbers=[coordinate(shot.string.lateral_nodes[-1], 0), coordinate(nock, 1)]))
     else:
-        k_n = case.bow.string_stiffness
-        shot.lateral_spring = ((lambda: k_n) if opts["string_lateral"] == "spring"
-                               else shot.tension_stiffness)
+        k_n = arrow.case.bow.string_stiffness
+        shot.lateral_spring = (lambda: k_n) if lateral == "spring" else shot.tension_stiffness
 
         def spring(mbs_, t, item, u, v, k, d, offset):
             return shot.lateral_spring() * u       # the nock gets -k u
@@ -176,9 +185,6 @@ def build(case: Case, design: BowDesign, opts: dict) -> ShotModel:
 
     arrow.finger = mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, coordinate(nock, 1)],
                                                       offsetUserFunction=offset))
-    mbs.SetObjectParameter(bow.draw, "activeConnector", False)
-    mbs.Assemble()
-    return shot
 
 
 def _arrow(mbs, case: Case, n_elements: int, axial_damping: float) -> ArrowModel:
