@@ -24,14 +24,15 @@ def test_exudyn_console_keeps_exudyns_lines_and_restores_the_console(capfd):
 
 def test_a_run_that_makes_exudyn_warn_prints_nothing_of_it_and_keeps_it_in_summary(tmp_path,
                                                                                     capfd):
-    # 0.06 s in one segment after t_g: Exudyn counts about 118000 allocations of its vectors by
-    # the Python user functions, above its threshold of 100000, and prints its warning
+    # 0.25 s, most of it one segment after t_g: Exudyn counts its vectors allocated by the
+    # Python user functions (about 2.4e5 here), above its threshold of 1e5, and prints its
+    # warning (0.06 s was enough before the nock became native items, which allocate none)
     out = tmp_path / "long"
     assert main(["run", "kooi1998-linear", "--model", "exudyn", "--out", str(out),
-                 "--set", "model.end_time=0.06", "--opt", "n_elements=4"]) == 0
+                 "--set", "model.end_time=0.25", "--opt", "n_elements=4"]) == 0
     printed = capfd.readouterr()
     assert "memory allocations" not in printed.out + printed.err
-    assert printed.out.splitlines()[0].startswith("exudyn on kooi1998-linear: reached t = 0.06")
+    assert printed.out.splitlines()[0].startswith("exudyn on kooi1998-linear: reached t = 0.25")
     assert len(printed.out.splitlines()) == 3         # the run's own three lines
     log = json.loads((out / "summary.json").read_text())["log"]
     assert len(log) == 1 and "detected large amount" in log[0] and "memory allocations" in log[0]
