@@ -258,3 +258,25 @@ def test_a_known_run_of_the_case_at_default_options_is_not_solved_again():
     assert rows["fd unilateral k_g=622"]["message"] == "made up"
     assert rows["fd unilateral k_g=622"]["peak_R"] == contact.contact_record(known)["peak_R"]
     assert rows["fd unilateral k_g=1000"]["message"] != "made up"
+
+
+def test_the_mujoco_button_group_compares_mujoco_contact_with_its_point_spring():
+    """The cross-engine group: MuJoCo's point spring and its own contact (a coarse chain), the
+    own contact's nock path against the point spring's; the plan has one run of each."""
+    pytest.importorskip("mujoco")
+    case = load_case("kooi1998-linear")
+    runs = contact.plan(case, models=("mujoco",), groups=("mujoco-button",))
+    assert sorted(r.options["button"] for r in runs) == ["mujoco-contact", "point"]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        study = contact.run_study(case, models=("mujoco",), groups=("mujoco-button",),
+                                  options={"mujoco": {"n_segments": 8, "step": 2e-6}},
+                                  executor=pool, progress=lambda _: None)
+    rows = {r["button"]: r for r in study.runs}
+    assert all(r["status"] == "ok" for r in rows.values()), [r["message"] for r in study.runs]
+    own, point = rows["mujoco-contact"], rows["point"]
+    assert "nock_rms_vs_point" not in point
+    peak = max(abs(point["series"]["y_nock"]))
+    # two contact laws on one chain: the same nock path to a few per cent of its excursion
+    assert 0 < own["nock_rms_vs_point"] < 0.05 * peak
+    assert own["nock_max_vs_point"] >= own["nock_rms_vs_point"]
+    assert abs(own["t_f"] - point["t_f"]) < 2e-4

@@ -68,4 +68,4 @@ def test_report_contact_runs_the_report_models_with_its_options(tmp_path, monkey
                    ["fd"], {"fd": {"n_intervals": 32}, "exudyn": {"step": 1e-5}})
     assert seen["models"] == ["fd"] and seen["options"] == {"fd": {"n_intervals": 32}}
     report_contact(load_case("kooi1998-linear"), "quick", tmp_path, lambda _: None)
-    assert seen["models"] == ["fd", "exudyn", "pekalski"]
+    assert seen["models"] == ["fd", "exudyn", "mujoco", "pekalski"]

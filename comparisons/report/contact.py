@@ -19,7 +19,7 @@ from bowarrow.result import jsonable, write_directory
 from comparisons.report import contact_figures
 from comparisons.report.section import Section
 from comparisons.report.tables import number, one_line, write_rows
-from comparisons.studies.contact import GROUPS, ContactStudy
+from comparisons.studies.contact import BUTTON_GROUPS, GROUPS, ContactStudy
 
 #: The file whose presence marks a directory as a contact study's.
 STUDY_MARKER = "contact.csv"
@@ -109,6 +109,8 @@ GROUP_TITLES = {
     "fd-contact": "FD: the contact models",
     "pekalski": "Pękalski's system: his kinematic contact (eq 9) beside the FD solver",
     "exudyn-button": "Exudyn: the point spring and the circle-cable contact",
+    "mujoco-button": "MuJoCo: the point spring and MuJoCo's own contact (a plunger on a spring "
+                     "slide touching the segments' capsules)",
     "stiffness": "Button stiffness sweep, both solvers",
     "preload": "Preload F_p and protrusion y_p, both solvers",
     "bilateral-rigid": "FD: the bilateral spring against the rigid constraint",
@@ -133,8 +135,9 @@ NOTES = (
     "'fd none [Pekalski's beam]' by construction (models.png draws it wide and pale beneath).",
     "A run with a spring button takes the case's k_g, or the seed's (the kooi1998-linear "
     "preset's) when the case has none; every run of the exudyn-button, stiffness and preload "
-    "groups has the unilateral button. Exudyn's circle-cable runs: RMS and max of y_nock minus "
-    "the point spring's y_nock (Exudyn's own point run) in their table.",
+    "groups has the unilateral button, and so has every run of mujoco-button. Exudyn's "
+    "circle-cable runs and MuJoCo's mujoco-contact runs: RMS and max of y_nock minus the point "
+    "spring's y_nock (the same engine's own point run) in their table.",
     "F_p = y_p = 0 gives the same case values as the seed's button, so that run is the seed's "
     "(one run, in both groups); that the solvers' law with both zero is the seed's eq 17 bit for "
     "bit is tested in tests/test_button_law.py.",
@@ -161,7 +164,8 @@ def markdown(study: ContactStudy, series_note: str = "") -> str:
         members = [r for r in runs if group in r["groups"]]
         if not members:
             continue
-        table = TABLE[:-1] + (NOCK_VS_POINT if group == "exudyn-button" else ()) + TABLE[-1:]
+        table = TABLE[:-1] + (NOCK_VS_POINT if group in BUTTON_GROUPS.values() else ()) \
+            + TABLE[-1:]
         lines += ["", f"## {GROUP_TITLES[group]}", "",
                   "| " + " | ".join(h for h, _ in table) + " |", "|" + "---|" * len(table)]
         for r in members:
@@ -234,8 +238,9 @@ SECTION_FIGURES = (
 
 def _shown(runs: list) -> list:
     """The runs of the section's table: the contact models, Pękalski's system, the stiffness
-    sweep and Exudyn's point button."""
-    return [r for r in runs if {"fd-contact", "pekalski", "stiffness"} & set(r["groups"])
+    sweep, Exudyn's point button and MuJoCo's two buttons (point and its own contact)."""
+    return [r for r in runs if {"fd-contact", "pekalski", "stiffness", "mujoco-button"}
+            & set(r["groups"])
             or (r["model"] == "exudyn" and "exudyn-button" in r["groups"]
                 and r.get("button") == "point")]
 

@@ -4,8 +4,8 @@ Each function takes the study dict (its ``runs`` with their records and series) 
 writes one PNG and returns its name, or None when the study has nothing for it:
 
 - ``models.png``: R(t) (spring buttons; the rigid constraint on its own axes) and the nock path
-  y(0, t) of every contact model on one page (left: the case, FD contact models and Exudyn's
-  point and default circle-cable buttons; right: Pękalski's system, his eq 9 drawn wide and pale
+  y(0, t) of every contact model on one page (left: the case, FD contact models, Exudyn's
+  point and default circle-cable buttons and MuJoCo's point and own contact; right: Pękalski's system, his eq 9 drawn wide and pale
   beneath the others: its nock path is the FD run without contact on his beam by construction,
   his eqs 9 and 11 rotating y1 about the nock);
 - ``gap.png``: the gap g(t) between the arrow and the plunger tip for the same runs;
@@ -56,7 +56,7 @@ def overview_runs(study) -> tuple[list, list]:
         default = (DEFAULTS["circle_radius"], DEFAULTS["circle_segments"])
     case += [r for r in exudyn if r["button"] == "point"
              or (r["circle_radius"], r["circle_segments"]) == default]
-    return case, _ok(study, "pekalski")
+    return case + _ok(study, "mujoco-button"), _ok(study, "pekalski")
 
 
 def _mark(ax, runs):

@@ -15,6 +15,11 @@ The case is solved with each way of modelling the pressure button, in groups of 
   ``ObjectContactFrictionCircleCable2D`` (``button = 'circle-cable'``) over circle radii and
   segment counts (:data:`PLANS`); for each circle-cable run, the RMS and the largest difference
   of its nock path from the point spring's (:func:`nock_against_point`);
+- ``mujoco-button``: the MuJoCo model with the exact point spring and with MuJoCo's own contact
+  (``button = 'mujoco-contact'``: a plunger sphere on a spring slide of stiffness k_g touching
+  the segments' capsules), its nock path against MuJoCo's point spring likewise: beside
+  ``exudyn-button``, a cross-engine comparison of contact models (the same point spring in both
+  engines, and each engine's own contact);
 - ``stiffness``: the unilateral button at several k_g, with both solvers;
 - ``preload``: the unilateral button with a preload F_p and a protrusion y_p (both zero: the
   seed's button; that row is the seed's run, the case values being the same);
@@ -23,7 +28,7 @@ The case is solved with each way of modelling the pressure button, in groups of 
 
 Every spring-button run (the unilateral and bilateral springs of ``fd-contact``, the unilateral
 spring on Pękalski's beam, and every run of ``exudyn-button``, ``stiffness`` and ``preload``, which
-are all unilateral) takes the case's k_g, or the seed's 622 N/m (the ``kooi1998-linear`` preset,
+are all unilateral, and of ``mujoco-button``) takes the case's k_g, or the seed's 622 N/m (the ``kooi1998-linear`` preset,
 :data:`SEED_BUTTON_PRESET`) when the case has no spring button (:func:`spring_button`).
 
 Per run (:func:`contact_record`, :mod:`comparisons.studies.metrics`): the contact intervals (all, and
@@ -73,13 +78,18 @@ from comparisons.studies.metrics import (appreciable_contacts, button_gap, clear
 from comparisons.studies.runner import Task, print_progress, run_tasks
 
 #: The models of the study (:mod:`bowarrow.models`).
-MODELS = ("fd", "exudyn", "pekalski")
+MODELS = ("fd", "exudyn", "mujoco", "pekalski")
 
 #: The FD solve with a true contact on Pękalski's beam ("module:function", called with his case,
 #: a ``grip.contact``, ``model.head = 'mass'`` and the FD options): started on eq 9's line.
 FD_PEKALSKI_CONTACT = "fd_model.arrow.initial_states:solve_from_grip_line"
 
-GROUPS = ("fd-contact", "pekalski", "exudyn-button", "stiffness", "preload", "bilateral-rigid")
+GROUPS = ("fd-contact", "pekalski", "exudyn-button", "mujoco-button", "stiffness", "preload",
+          "bilateral-rigid")
+
+#: The models whose runs take a ``button`` option, and the groups comparing their buttons with
+#: their own point spring (:func:`nock_against_point`).
+BUTTON_GROUPS = {"exudyn": "exudyn-button", "mujoco": "mujoco-button"}
 
 #: The variations of the quick and the full study.
 PLANS = {
@@ -152,8 +162,8 @@ def pekalski_system(case):
 def _describe(model: str, case, options: dict) -> dict:
     g = case.grip
     spring = g.contact in ("unilateral", "bilateral")
-    out = {"contact": g.contact, "button": options.get("button", "point") if model == "exudyn"
-           else ("eq 9" if model == "pekalski" else "point"),
+    out = {"contact": g.contact, "button": options.get("button", "point")
+           if model in BUTTON_GROUPS else ("eq 9" if model == "pekalski" else "point"),
            "k_g": g.button_stiffness if spring else None,
            "F_p": g.button_preload if g.contact == "unilateral" else None,
            "y_p": g.button_protrusion if g.contact == "unilateral" else None,
@@ -183,7 +193,7 @@ def _label(model: str, system: str, d: dict) -> str:
     return " ".join(parts)
 
 
-def plan(case, quick: bool = True, models=("fd", "exudyn", "pekalski"), groups=GROUPS,
+def plan(case, quick: bool = True, models=MODELS, groups=GROUPS,
          options: dict | None = None, variations: dict | None = None) -> list[Run]:
     """The runs of a study, identical runs merged (their groups joined); a CaseError for
     unknown groups or a selection without runs.
@@ -204,7 +214,8 @@ def plan(case, quick: bool = True, models=("fd", "exudyn", "pekalski"), groups=G
     if not runs:
         raise CaseError(f"--models {','.join(models)} --groups {','.join(groups)}: no runs (the "
                         "pekalski model is only in the pekalski group; stiffness and preload "
-                        "need fd or exudyn, exudyn-button exudyn, fd-contact and "
+                        "need fd or exudyn, exudyn-button exudyn, mujoco-button mujoco, "
+                        "fd-contact and "
                         "bilateral-rigid fd)")
     return _unique_labels(runs.values())
 
@@ -233,6 +244,9 @@ def _wanted(case, groups, vary: dict) -> list[tuple]:
             for n in vary["circle_segments"]:
                 add(("exudyn-button", "exudyn", "case", button,
                      {"button": "circle-cable", "circle_radius": r, "circle_segments": n}))
+    if "mujoco-button" in groups:
+        for kind in ("point", "mujoco-contact"):
+            add(("mujoco-button", "mujoco", "case", button, {"button": kind}))
     for model in ("fd", "exudyn"):
         if "stiffness" in groups:
             for k in vary["stiffness"]:
@@ -259,7 +273,7 @@ def _merge(wanted, systems: dict, models, options: dict) -> dict:
         if base_model not in models:
             continue
         opts = dict(options.get(base_model, {})) | opts
-        if base_model == "exudyn":
+        if base_model in BUTTON_GROUPS:
             opts.setdefault("button", "point")      # explicit, so equal runs are merged
         else:
             opts.pop("button", None)
@@ -374,7 +388,7 @@ class ContactStudy:
         return out
 
 
-def run_study(case, *, quick: bool = True, models=("fd", "exudyn", "pekalski"), groups=GROUPS,
+def run_study(case, *, quick: bool = True, models=MODELS, groups=GROUPS,
               options: dict | None = None, variations: dict | None = None, executor=None,
               workers: int | None = None, progress=None, known: dict | None = None
               ) -> ContactStudy:
@@ -423,21 +437,27 @@ def known_record(label: str, result) -> dict:
 
 
 def nock_against_point(rows: list[dict]) -> None:
-    """Exudyn's circle-cable runs: ``nock_rms_vs_point`` and ``nock_max_vs_point`` [m], the RMS
-    and the largest |y_nock - y_nock(point spring)| on the point run's times inside both spans
-    (the same solver's point-spring run of the exudyn-button group; None without it)."""
+    """Each engine's own-contact runs (Exudyn's circle-cable, MuJoCo's mujoco-contact):
+    ``nock_rms_vs_point`` and ``nock_max_vs_point`` [m], the RMS and the largest
+    |y_nock - y_nock(point spring)| on the point run's times inside both spans (the same
+    solver's point-spring run of its group, :data:`BUTTON_GROUPS`; None without it)."""
+    for name in BUTTON_GROUPS.values():
+        group = [r for r in rows if name in r["groups"] and r["status"] == "ok"]
+        point = next((r for r in group if r["button"] == "point"), None)
+        for r in group:
+            if r["button"] != "point" and point is not None:
+                _against_point(r, point)
+
+
+def _against_point(r: dict, point: dict) -> None:
+    """:func:`nock_against_point` of one run ``r`` against its ``point`` run."""
     from comparisons.studies.convergence import path_rms
 
-    group = [r for r in rows if "exudyn-button" in r["groups"] and r["status"] == "ok"]
-    point = next((r for r in group if r["button"] == "point"), None)
-    for r in group:
-        if r["button"] != "circle-cable" or point is None:
-            continue
-        ref, s = point["series"], r["series"]
-        inside = (ref["t"] >= s["t"][0]) & (ref["t"] <= s["t"][-1])
-        diff = np.interp(ref["t"][inside], s["t"], s["y_nock"]) - ref["y_nock"][inside]
-        r["nock_rms_vs_point"] = path_rms(ref["t"], ref["y_nock"], s["t"], s["y_nock"])
-        r["nock_max_vs_point"] = float(np.max(np.abs(diff))) if diff.size else None
+    ref, s = point["series"], r["series"]
+    inside = (ref["t"] >= s["t"][0]) & (ref["t"] <= s["t"][-1])
+    diff = np.interp(ref["t"][inside], s["t"], s["y_nock"]) - ref["y_nock"][inside]
+    r["nock_rms_vs_point"] = path_rms(ref["t"], ref["y_nock"], s["t"], s["y_nock"])
+    r["nock_max_vs_point"] = float(np.max(np.abs(diff))) if diff.size else None
 
 
 def bilateral_rigid(rows: list[dict]) -> dict | None:
