@@ -10,7 +10,7 @@
                    [--verification quick|full|off]
                                            the verification report (default: the standard
                                            case into report/)
-    paradox converge CASE --out DIR [--model fd|exudyn|both] [--full]
+    paradox converge CASE --out DIR [--model fd|exudyn|mujoco|both|all] [--full]
                                            model-convergence study (comparisons.studies.convergence)
     paradox contact CASE --out DIR [--quick|--full] [--models fd,exudyn,pekalski]
                                            contact-model comparisons (comparisons.studies.contact)
@@ -520,7 +520,9 @@ def cmd_converge(args) -> None:
     from comparisons.studies.convergence import run_study
 
     case = load_case(args.case, args.set)
-    for model in ("fd", "exudyn") if args.model == "both" else (args.model,):
+    from comparisons.studies.convergence import SELECTIONS
+
+    for model in SELECTIONS.get(args.model, (args.model,)):
         registry.get(model).check_case(case)         # a case the model cannot represent
     check_output_directory(args.out, STUDY_MARKER)
     study = run_study(case, args.model, quick=not args.full, workers=args.workers,
@@ -723,7 +725,9 @@ def add_converge(sub) -> None:
     p = sub.add_parser("converge", help="model-convergence study: observed orders, Richardson "
                        "extrapolates, GCI and the cross-code verdict")
     _case_argument(p)
-    p.add_argument("--model", choices=("fd", "exudyn", "both"), default="both")
+    p.add_argument("--model", choices=("fd", "exudyn", "mujoco", "both", "all"), default="both",
+                   help="one model, fd and exudyn (both, the default) or fd, exudyn and mujoco "
+                        "(all: the cross-code verdict for each pair)")
     p.add_argument("--out", required=True, help="study directory to write")
     p.add_argument("--full", action="store_true",
                    help="the full study (6 levels per sequence: FD to 1024 intervals, Exudyn to "

@@ -282,3 +282,56 @@ def test_a_known_run_at_the_default_options_is_not_solved_again():
     record = next(r for lv, r in study.records.items() if lv.options() == {
         "n_intervals": 128, "dt": 1e-5})
     assert record["status"] == "ok" and record["quantities"] == convergence.quantities(known)
+
+
+def test_three_models_give_the_verdict_for_each_pair(tmp_path):
+    # FD, Exudyn and MuJoCo as made-up codes with one error law; the third's t_f shifted by 1e-4 s:
+    # FD-Exudyn agree on t_f (and equal the two-model study's verdict), both pairs with MuJoCo
+    # disagree; every pair agrees on the exact t_l
+    def shifted(case, n_segments, step):
+        result = fake_solve(case, n_intervals=3 * n_segments, dt=step)
+        return synthetic_result(case, series=result.series, method=result.method,
+                                events=dict(result.events, t_f=result.events["t_f"] + 1e-4))
+
+    def same(case, n_elements, step):
+        return fake_solve(case, n_intervals=3 * n_elements, dt=step)
+
+    coarse = {"fd": (12, 4e-5, 4), "exudyn": (4, 4e-5, 4), "mujoco": (4, 4e-5, 4)}
+    solvers = {"fd": fake_solve, "exudyn": same, "mujoco": shifted}
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        three = run_study(load_case("kooi1998-linear"), "all", tmp_path / "c", executor=pool,
+                          progress=lambda text: None, figures=False, solvers=solvers,
+                          coarse=coarse)
+        two = run_study(load_case("kooi1998-linear"), "both", tmp_path / "d", executor=pool,
+                        progress=lambda text: None, figures=False, solvers=solvers,
+                        coarse=coarse)
+    assert list(three.cross_codes) == ["fd-exudyn", "fd-mujoco", "exudyn-mujoco"]
+    assert three.cross_code == three.cross_codes["fd-exudyn"] == two.cross_code
+    assert list(two.cross_codes) == ["fd-exudyn"]
+    assert three.cross_codes["fd-exudyn"]["t_f"]["verdict"] == "agree"
+    for pair, a, b in (("fd-mujoco", "fd", "mujoco"), ("exudyn-mujoco", "exudyn", "mujoco")):
+        t_f = three.cross_codes[pair]["t_f"]
+        assert t_f["verdict"] == "disagree", pair
+        assert math.isclose(t_f["difference"], abs(t_f[f"S_{a}"] - t_f[f"S_{b}"]))
+        assert math.isclose(t_f["combined_U"], math.hypot(t_f[f"U_{a}"], t_f[f"U_{b}"]))
+        assert three.cross_codes[pair]["t_l"]["verdict"] == "agree"
+    md = (tmp_path / "c" / "convergence.md").read_text()
+    assert "Cross-code verdict, FD and MuJoCo" in md and "Cross-code verdict, Exudyn and MuJoCo" in md
+    saved = json.loads((tmp_path / "c" / "convergence.json").read_text())
+    assert set(saved["cross_codes"]) == {"fd-exudyn", "fd-mujoco", "exudyn-mujoco"}
+
+
+@pytest.mark.parametrize("quick", [True, False])
+def test_every_mujoco_level_is_below_its_explicit_stability_limit(quick):
+    # MuJoCo's integrator is explicit: a level's step must stay below 2/omega_max of its chain,
+    # which falls as 1/n_segments^2 (the model refuses a larger step); the plan's step sequence
+    # runs at the finest grid, so its coarsest step must be stable there
+    pytest.importorskip("mujoco")
+    from multibody.mujoco import linear_frequencies
+
+    case = load_case("kooi1998-linear")
+    levels = {lv for seq in plan("mujoco", quick).values() for _, lv in seq}
+    for lv in levels:
+        limit = 2.0 / float(linear_frequencies(case, lv.space)[-1])
+        assert lv.step < 0.9 * limit, (lv, limit)
+    assert min(lv.space for lv in levels) >= 6        # the model's min_space

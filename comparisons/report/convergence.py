@@ -20,7 +20,7 @@ import numpy as np
 from bowarrow.result import jsonable, write_directory
 
 from comparisons.report.section import Section
-from comparisons.report.tables import digits, number, write_rows
+from comparisons.report.tables import digits, model_label, number, write_rows
 from comparisons.studies.convergence import (PATH_QUANTITY, QUANTITIES, SEQUENCES,
                                              ConvergenceStudy, finest_record)
 
@@ -81,16 +81,19 @@ def markdown(study: ConvergenceStudy) -> str:
                     f"| {digits(res.phi_ext, 7)} | {digits(res.e_a21, 2)} | {digits(res.gci21, 2)} "
                     f"| {digits(res.uncertainty, 2)} | {digits(res.asymptotic_ratio, 3)} "
                     f"| {digits(an['slopes'].get(name), 3)} | {an['notes'].get(name, '')} |")
-    if study.cross_code:
-        lines += ["", "## Cross-code verdict (finest levels)", "",
-                  "Agree when |S_FD - S_Exudyn| <= sqrt(U_FD^2 + U_Exudyn^2); U = max(U_both, "
+    for pair, verdicts in study.cross_codes.items():
+        a, b = pair.split("-")
+        la, lb = model_label(a), model_label(b)
+        lines += ["", f"## Cross-code verdict, {la} and {lb} (finest levels)", "",
+                  f"Agree when |S_{la} - S_{lb}| <= sqrt(U_{la}^2 + U_{lb}^2); U = max(U_both, "
                   "sqrt(U_grid^2 + U_step^2)). For the nock path, the difference is the RMS of "
-                  "y_FD - y_Exudyn.", "",
-                  "| quantity | S FD | U FD | S Exudyn | U Exudyn | difference | combined U | "
+                  f"y_{la} - y_{lb}.", "",
+                  f"| quantity | S {la} | U {la} | S {lb} | U {lb} | difference | combined U | "
                   "ratio | verdict |", "|---|---|---|---|---|---|---|---|---|"]
-        for name, v in study.cross_code.items():
-            lines.append(f"| {name} [{QUANTITIES[name][0]}] | {digits(v['S_fd'], 7)} | {digits(v['U_fd'], 2)} "
-                         f"| {digits(v['S_exudyn'], 7)} | {digits(v['U_exudyn'], 2)} "
+        for name, v in verdicts.items():
+            lines.append(f"| {name} [{QUANTITIES[name][0]}] | {digits(v[f'S_{a}'], 7)} "
+                         f"| {digits(v[f'U_{a}'], 2)} | {digits(v[f'S_{b}'], 7)} "
+                         f"| {digits(v[f'U_{b}'], 2)} "
                          f"| {digits(v['difference'], 3)} | {digits(v['combined_U'], 3)} "
                          f"| {digits(v['ratio'], 3)} | {v['verdict']} |")
     return "\n".join(lines) + "\n"

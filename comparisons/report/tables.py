@@ -12,6 +12,14 @@ from pathlib import Path
 
 import numpy as np
 
+#: How the report names each model in text and table heads.
+MODEL_LABELS = {"fd": "FD", "exudyn": "Exudyn", "mujoco": "MuJoCo", "pekalski": "Pekalski"}
+
+
+def model_label(name: str) -> str:
+    """The label of a model name (the name itself for a model without one)."""
+    return MODEL_LABELS.get(name, name)
+
 
 def number(value, spec: str = ".6g", missing: str = "—", scale: float = 1.0,
            finite: bool = False) -> str:

@@ -31,7 +31,9 @@ least-squares estimate (:func:`comparisons.studies.uncertainty.lsq_uncertainty`)
 least four successful levels: its fits use every level, and its data-range criterion and safety
 factor see the scatter of a sequence that is not monotone, which the three finest levels of the
 GCI cannot; with fewer levels it is the GCI (GCI x |S|). Both are reported for every sequence. For the nock path the difference is
-the RMS of y_FD - y_Exudyn on common times.
+the RMS of y_FD - y_Exudyn on common times. With more than two models (``model='all'``: FD,
+Exudyn and MuJoCo) the same verdict is given for every pair (:func:`cross_codes`); the FD-Exudyn
+one is also ``cross_code``.
 
 The levels run through a :class:`concurrent.futures.Executor`: by default a
 ProcessPoolExecutor with ``os.cpu_count()`` workers; any other executor works, e.g. a
@@ -54,7 +56,7 @@ import os
 import pickle
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -77,9 +79,18 @@ MIN_RATIO = 1.3
 
 #: The coarsest level of each model's quick and full study: (space, step [s], levels per
 #: sequence); the models' options, orders and costs are :mod:`bowarrow.models`'. The full study
-#: takes FD to 1024 intervals and Exudyn to 128 elements, both to 1.25e-6 s.
+#: takes FD to 1024 intervals and Exudyn to 128 elements, both to 1.25e-6 s. MuJoCo's
+#: integrator is explicit: every step of the ``step`` sequence, which runs at the finest grid,
+#: must stay below that grid's 2/omega_max (proportional to 1/n_segments^2; the model refuses a
+#: step above it), so its coarsest step is chosen stable at the finest grid (quick: 4e-6 s at 48
+#: segments; full: 1e-6 s at 96) and the ``both`` sequence, refining the step by r and the grid by
+#: r, stays stable at every level.
 PLANS = {"fd": {"quick": (64, 2e-5, 4), "full": (32, 4e-5, 6)},
-         "exudyn": {"quick": (4, 4e-5, 4), "full": (4, 4e-5, 6)}}
+         "exudyn": {"quick": (4, 4e-5, 4), "full": (4, 4e-5, 6)},
+         "mujoco": {"quick": (6, 4e-6, 4), "full": (6, 1e-6, 5)}}
+
+#: The models of ``model='both'`` and of ``model='all'``.
+SELECTIONS = {"both": ("fd", "exudyn"), "all": ("fd", "exudyn", "mujoco")}
 
 
 @dataclass(frozen=True)
@@ -350,29 +361,45 @@ def uncertainty(analysis: dict, name: str) -> tuple[float, float, str]:
     return value, (max(combined) if combined else math.nan), " and ".join(used)
 
 
-def cross_code(analyses: dict, records: dict) -> dict:
-    """Per quantity: S and U of each code, |S_FD - S_Exudyn|, sqrt(U_FD^2 + U_Ex^2), verdict."""
+def cross_code(analyses: dict, records: dict, pair: tuple = ("fd", "exudyn")) -> dict:
+    """Per quantity, for the two models ``pair`` = (a, b): S and U of each (keys ``S_a``,
+    ``U_a``, ``estimator_a``, the same for b), |S_a - S_b|, sqrt(U_a^2 + U_b^2), their ratio and
+    the verdict (agree, disagree, undetermined)."""
     verdicts = {}
-    fd, ex = analyses["fd"], analyses["exudyn"]
+    a, b = pair
     for name in QUANTITIES:
-        (s_fd, u_fd, est_fd), (s_ex, u_ex, est_ex) = uncertainty(fd, name), uncertainty(ex, name)
+        (s_a, u_a, est_a), (s_b, u_b, est_b) = (uncertainty(analyses[a], name),
+                                                uncertainty(analyses[b], name))
         if name == PATH_QUANTITY:
-            finest = [finest_record(a["both"], records) for a in (fd, ex)]
+            finest = [finest_record(analyses[m]["both"], records) for m in pair]
             diff = (path_rms(finest[0]["t"], finest[0]["y_nock"], finest[1]["t"], finest[1]["y_nock"])
                     if all(finest) else math.nan)
-            s_fd = s_ex = math.nan                       # no value of its own: 0 by construction
+            s_a = s_b = math.nan                         # no value of its own: 0 by construction
         else:
-            diff = abs(s_fd - s_ex)
-        combined = math.hypot(u_fd, u_ex)
+            diff = abs(s_a - s_b)
+        combined = math.hypot(u_a, u_b)
         if not (math.isfinite(diff) and math.isfinite(combined)):
             verdict = "undetermined"
         else:
             verdict = "agree" if diff <= combined else "disagree"
-        verdicts[name] = {"S_fd": s_fd, "U_fd": u_fd, "S_exudyn": s_ex, "U_exudyn": u_ex,
+        verdicts[name] = {f"S_{a}": s_a, f"U_{a}": u_a, f"S_{b}": s_b, f"U_{b}": u_b,
                           "difference": diff, "combined_U": combined,
                           "ratio": diff / combined if combined > 0 else math.inf,
-                          "verdict": verdict, "estimator_fd": est_fd, "estimator_exudyn": est_ex}
+                          "verdict": verdict, f"estimator_{a}": est_a, f"estimator_{b}": est_b}
     return verdicts
+
+
+def pair_name(pair: tuple) -> str:
+    """'fd-exudyn' for ('fd', 'exudyn'): the key of a pair in ``cross_codes``."""
+    return "-".join(pair)
+
+
+def cross_codes(analyses: dict, records: dict) -> dict:
+    """{pair name: :func:`cross_code` of the pair} for every pair of the studied models, in
+    their order (FD-Exudyn, FD-MuJoCo, Exudyn-MuJoCo)."""
+    names = list(analyses)
+    return {pair_name((a, b)): cross_code(analyses, records, (a, b))
+            for i, a in enumerate(names) for b in names[i + 1:]}
 
 
 def finest_record(analysis: dict, records: dict):
@@ -404,7 +431,10 @@ class ConvergenceStudy:
     analyses : dict
         {model: {sequence: analysis}} (:func:`analyse_sequence`).
     cross_code : dict or None
-        {quantity: verdict} (:func:`cross_code`), with both models only.
+        {quantity: verdict} (:func:`cross_code`) of FD and Exudyn, where both were studied.
+    cross_codes : dict
+        {pair name: {quantity: verdict}} of every pair of the models (:func:`cross_codes`;
+        empty with one model).
     wall_time : float
         [s] of the levels and their analysis.
     """
@@ -419,6 +449,7 @@ class ConvergenceStudy:
     analyses: dict
     cross_code: dict | None
     wall_time: float
+    cross_codes: dict = field(default_factory=dict)
 
     def convergence_rows(self) -> list[dict]:
         """One row per model, sequence and quantity: the triplet and every GCI field."""
@@ -442,7 +473,7 @@ class ConvergenceStudy:
         """The study as plain data (``convergence.json``): the case, settings, verdict and the
         rows of :meth:`level_rows` and :meth:`convergence_rows`."""
         out = {k: getattr(self, k) for k in ("case", "case_values", "models", "ratio", "quick",
-                                             "wall_time", "cross_code")}
+                                             "wall_time", "cross_code", "cross_codes")}
         out["levels"] = self.level_rows()
         out["convergence"] = self.convergence_rows()
         return out
@@ -495,9 +526,11 @@ def run_study(case, model: str, *, quick: bool = True, executor: Executor | None
     Parameters
     ----------
     case : Case
-    model : {'fd', 'exudyn', 'both'}
+    model : {'fd', 'exudyn', 'mujoco', 'both', 'all'}
+        One model, FD and Exudyn ('both') or the three ('all', :data:`SELECTIONS`).
     quick : bool
-        The quick levels (4 per sequence) or the full ones (FD 6, Exudyn 5), see :data:`PLANS`.
+        The quick levels (4 per sequence) or the full ones (FD and Exudyn 6, MuJoCo 5), see
+        :data:`PLANS`.
     executor : concurrent.futures.Executor, optional
         Runs the levels; default a ProcessPoolExecutor with ``workers`` (os.cpu_count()) workers.
     progress : callable
@@ -524,10 +557,11 @@ def run_study(case, model: str, *, quick: bool = True, executor: Executor | None
         An unknown model, a ratio below 1.3, ``levels`` not an integer >= 3, ``workers`` not an
         integer >= 1, or a solver that cannot be pickled for a process pool; before any level runs.
     """
-    names = ["fd", "exudyn"] if model == "both" else [model]
+    names = list(SELECTIONS.get(model, [model]))
     unknown = [m for m in names if m not in PLANS]
     if unknown:
-        raise OptionError(f"model {unknown[0]!r}: use fd, exudyn or both")
+        raise OptionError(f"model {unknown[0]!r}: use {', '.join(PLANS)}, both (fd and exudyn) "
+                          "or all")
     coarse = coarse or {}
     plans = {m: plan(m, quick, ratio, levels, coarse.get(m)) for m in names}
     unique = list(dict.fromkeys(lv for p in plans.values() for seq in p.values() for _, lv in seq))
@@ -546,6 +580,7 @@ def run_study(case, model: str, *, quick: bool = True, executor: Executor | None
         for seq, an in per_seq.items():
             if an.get("all_failed"):
                 progress(f"{m}, sequence {seq}: {an['all_failed']}")
+    pairs = cross_codes(analyses, records)
     return ConvergenceStudy(case.name, dict(case.values), names, ratio, quick, plans, records,
-                            analyses, cross_code(analyses, records) if len(names) == 2 else None,
-                            time.perf_counter() - start)
+                            analyses, pairs.get(pair_name(("fd", "exudyn"))),
+                            time.perf_counter() - start, pairs)
