@@ -303,7 +303,7 @@ def report_studies(args, case, models, options, results, pool, scratch):
     from comparisons.report.verification import Failure, write_report
 
     contact = {}
-    default = {m: r for m, r in results.items() if m in ("fd", "exudyn")
+    default = {m: r for m, r in results.items() if m in ("fd", "exudyn", "mujoco")
                and not isinstance(r, Failure) and not options.get(m)}
 
     def contact_study() -> None:
@@ -379,7 +379,8 @@ def report_verification(args, results: dict, options: dict):
 
 def report_convergence(case, mode: str, results: dict, directory, executor=None,
                        known: dict | None = None):
-    """The convergence study of ``paradox report --convergence MODE`` (its levels solved
+    """The convergence study of ``paradox report --convergence MODE`` (FD and Exudyn, and MuJoCo
+    where the report solved it: the verdict for each pair; its levels solved
     through ``executor``, default a pool of its own; ``known`` the report's runs at default
     options, see :func:`comparisons.studies.convergence.run_levels`) written into
     ``directory``: (the
@@ -388,7 +389,7 @@ def report_convergence(case, mode: str, results: dict, directory, executor=None,
     from comparisons.report.convergence import write_study
     from comparisons.report.section import failed, skipped
     from comparisons.report.verification import Failure
-    from comparisons.studies.convergence import run_study
+    from comparisons.studies.convergence import SELECTIONS, run_study
 
     solved = {m for m, r in results.items() if not isinstance(r, Failure)}
     if mode == "off":
@@ -396,9 +397,10 @@ def report_convergence(case, mode: str, results: dict, directory, executor=None,
     if not {"fd", "exudyn"} <= solved:
         return skipped("it needs both fd and exudyn to have solved the case; "
                        + ", ".join(sorted({"fd", "exudyn"} - solved)) + " did not"), None
-    progress(f"convergence study ({mode}) of fd and exudyn ...")
+    selection = "all" if "mujoco" in solved else "both"      # MuJoCo's pairs where it solved
+    progress(f"convergence study ({mode}) of {', '.join(SELECTIONS[selection])} ...")
     try:
-        study = run_study(case, "both", quick=mode == "quick", progress=progress,
+        study = run_study(case, selection, quick=mode == "quick", progress=progress,
                           executor=executor, known=known)
     except (SolverError, OptionError, CaseError) as err:
         return failed(f"the study failed: {err}"), None
@@ -699,7 +701,8 @@ def add_report(sub) -> None:
     _case_argument(p, DEFAULT_CASE)
     p.add_argument("--out", default="report", help="report directory (default report/)")
     p.add_argument("--convergence", choices=("quick", "full", "off"), default="quick",
-                   help="the convergence study of fd and exudyn joins the report (default quick)")
+                   help="the convergence study of fd and exudyn (and mujoco where it is one of "
+                        "the report's models) joins the report (default quick)")
     p.add_argument("--contact", choices=("quick", "full", "off"), default="quick",
                    help="the contact-model comparison (paradox contact) joins the report "
                         "(default quick)")
@@ -714,7 +717,8 @@ def add_report(sub) -> None:
                         "sequences)")
     p.add_argument("--models", default=None,
                    help="comma-separated models, the first is the reference (default: fd, "
-                        "exudyn, and pekalski for a case of his)")
+                        "exudyn, mujoco where its package is installed, and pekalski for a case "
+                        "of his)")
     p.add_argument("--opt", action="append", default=[], metavar="MODEL.KEY=VALUE",
                    help="option for one model, e.g. fd.n_intervals=80 (repeatable)")
     _force_argument(p)

@@ -202,6 +202,27 @@ def quantity_figure(study: ConvergenceStudy, model: str, path: Path) -> None:
     plt.close(fig)
 
 
+def pair_table(pair: str, verdicts: dict, heading: bool) -> list[tuple]:
+    """The blocks of one pair's cross-code table (``pair`` 'a-b'; a heading naming it with
+    ``heading``): S and U of both models, their difference, combined U, ratio, verdict."""
+    from comparisons.report.verdict import shown_unit
+
+    a, b = pair.split("-")
+    la, lb = model_label(a), model_label(b)
+    rows = []
+    for name, v in verdicts.items():
+        unit, f = shown_unit(name)
+        rows.append((name, unit, number(v[f"S_{a}"], scale=f), number(v[f"U_{a}"], ".2g", scale=f),
+                     number(v[f"S_{b}"], scale=f), number(v[f"U_{b}"], ".2g", scale=f),
+                     number(v["difference"], ".3g", scale=f),
+                     number(v["combined_U"], ".3g", scale=f), number(v["ratio"], ".3g"),
+                     v["verdict"]))
+    table = ("table", ("quantity", "unit", f"S {la} [unit]", f"U {la} [unit]", f"S {lb} [unit]",
+                       f"U {lb} [unit]", "difference [unit]", "combined U [unit]", "ratio [1]",
+                       "verdict"), rows)
+    return [("h", 3, f"{la} against {lb}"), table] if heading else [table]
+
+
 def section(summary: dict) -> Section:
     """The verification report's section: the cross-code verdict and the error figure of a
     study directory's ``convergence.json`` (``summary``), copied into ``convergence/``."""
@@ -209,22 +230,12 @@ def section(summary: dict) -> Section:
                   f"{summary['ratio']:g}, {len(summary['levels'])} levels in "
                   f"{summary['wall_time']:.1f} s; observed orders, Richardson extrapolates and "
                   "GCI (Celik et al. 2008) per sequence in `convergence/convergence.md` and "
-                  "`.csv`. The two codes agree on a quantity when |S_FD − S_Exudyn| ≤ "
-                  "√(U_FD² + U_Exudyn²).")]
-    if summary.get("cross_code"):
-        from comparisons.report.verdict import shown_unit
-
-        rows = []
-        for name, v in summary["cross_code"].items():
-            unit, f = shown_unit(name)
-            rows.append((name, unit, number(v["S_fd"], scale=f), number(v["U_fd"], ".2g", scale=f),
-                         number(v["S_exudyn"], scale=f), number(v["U_exudyn"], ".2g", scale=f),
-                         number(v["difference"], ".3g", scale=f),
-                         number(v["combined_U"], ".3g", scale=f), number(v["ratio"], ".3g"),
-                         v["verdict"]))
-        body.append(("table", ("quantity", "unit", "S FD [unit]", "U FD [unit]",
-                               "S Exudyn [unit]", "U Exudyn [unit]", "difference [unit]",
-                               "combined U [unit]", "ratio [1]", "verdict"), rows))
+                  "`.csv`. Two codes agree on a quantity when |S_a − S_b| ≤ √(U_a² + U_b²) "
+                  "(models: " + ", ".join(model_label(m) for m in summary["models"]) + ").")]
+    pairs = summary.get("cross_codes") or (
+        {"fd-exudyn": summary["cross_code"]} if summary.get("cross_code") else {})
+    for pair, verdicts in pairs.items():
+        body += pair_table(pair, verdicts, len(pairs) > 1)
     body.append(("p", "The study runs every model at its default settings: the report's --opt "
                       "do not apply to it."))
     body.append(("figure", "convergence/errors.png", "Error against resolution (h over the "

@@ -4,7 +4,7 @@ the command line and a section of the verification report."""
 from __future__ import annotations
 
 from comparisons.report.section import Section, Status
-from comparisons.report.tables import number
+from comparisons.report.tables import model_label, number
 from comparisons.studies.convergence import QUANTITIES
 from comparisons.studies.verdict import counts
 
@@ -46,9 +46,52 @@ def text(verdicts: dict) -> str:
     return "\n".join([f"{TITLE}: {summary_line(verdicts)}", *lines])
 
 
-def section(verdicts: dict | Status, explained: bool) -> Section:
+PAIR_HEADER = ("quantity", "unit", "|difference| [unit]", "combined U [unit]", "ratio [1]",
+               "verdict")
+
+
+def pair_rows(verdicts: dict) -> list[tuple]:
+    """One row per quantity of a pair without the decomposition (times in ms)."""
+    out = []
+    for name, v in verdicts.items():
+        unit, f = shown_unit(name)
+        out.append((name, unit, number(v["difference"], ".3g", scale=f),
+                    number(v["combined_U"], ".3g", scale=f), number(v["ratio"], ".3g"),
+                    v["verdict"]))
+    return out
+
+
+def pair_blocks(pairs: dict) -> list[tuple]:
+    """The blocks of the pairs beside FD-Exudyn (a heading, the counts and the table each) and
+    the quantities on which the two engines agree with each other and differ from FD."""
+    from comparisons.studies.verdict import (
+        ENGINES_EXPLANATION,
+        engines_against_reference,
+    )
+
+    blocks = []
+    for pair, verdicts in pairs.items():
+        if pair == "fd-exudyn":
+            continue
+        a, b = (model_label(m) for m in pair.split("-"))
+        blocks += [("h", 3, f"{a} against {b}"),
+                   ("p", (f"**{summary_line(verdicts)}** (|S_{a} − S_{b}| against "
+                          f"√(U_{a}² + U_{b}²); no decomposition of this pair's differences).")),
+                   ("table", PAIR_HEADER, pair_rows(verdicts))]
+    explained = engines_against_reference(pairs)
+    if explained:
+        blocks.append(("p", "**The engines agree with each other and differ from FD** on "
+                            f"{', '.join(explained)}: {ENGINES_EXPLANATION}. " + "; ".join(
+                                f"{q}: the FD–Exudyn decomposition's larger part is the {part}"
+                                for q, part in explained.items() if part)))
+    return blocks
+
+
+def section(verdicts: dict | Status, explained: bool, pairs: dict | None = None) -> Section:
     """The report's section (``verdicts`` or the Status saying why there is none); ``explained``:
-    whether the model-difference decomposition was available to the verdict."""
+    whether the model-difference decomposition was available to the verdict; ``pairs`` {pair
+    name: verdicts} of every pair of the convergence study (FD-MuJoCo and Exudyn-MuJoCo get a
+    table each, :func:`pair_blocks`)."""
     if isinstance(verdicts, Status):
         return Section.not_run(TITLE, verdicts)
     note = ("The parts are the model-difference study's (`difference/`): Exudyn's geometric "
@@ -64,4 +107,6 @@ def section(verdicts: dict | Status, explained: bool) -> Section:
                   "once the known model differences are removed when what is left of the "
                   "difference after subtracting them is within that uncertainty. " + note),
             ("table", HEADER, rows(verdicts))]
+    if pairs and len(pairs) > 1:
+        body = [("h", 3, "FD against Exudyn"), *body, *pair_blocks(pairs)]
     return Section(TITLE, body, data_files=["report.json"])

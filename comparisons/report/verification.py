@@ -55,7 +55,6 @@ from bowarrow import models
 from bowarrow.case import PARAMETERS
 from bowarrow.errors import CaseError, SolverError
 from bowarrow.result import ENERGY_COLUMNS, jsonable, write_directory
-
 from comparisons.report import bows as bows_report
 from comparisons.report import code_verification as code_report
 from comparisons.report import contact as contact_report
@@ -66,10 +65,15 @@ from comparisons.report import verdict as verdict_report
 from comparisons.report.document import slug, to_html, to_markdown
 from comparisons.report.revision import git_revision
 from comparisons.report.section import Section, Status, skipped
-from comparisons.report.tables import number, one_line, write_rows
+from comparisons.report.tables import model_label, number, one_line, write_rows
 from comparisons.studies import bow_claims
-from comparisons.studies.metrics import (EVENT_NAMES, event_differences, path_difference,
-                                         quantity, seed_claims)
+from comparisons.studies.metrics import (
+    EVENT_NAMES,
+    event_differences,
+    path_difference,
+    quantity,
+    seed_claims,
+)
 
 REPORT_MARKER = "report.json"
 COMPARED_COLUMNS = ("s", "y_nock", "y_head", "R")
@@ -87,8 +91,13 @@ class Failure:
 
 
 def default_models(case) -> list[str]:
-    """FD and Exudyn, and Pękalski's model where the case is within his."""
-    return ["fd", "exudyn"] + (["pekalski"] if models.PEKALSKI.represents(case) else [])
+    """FD and Exudyn, MuJoCo where its package (the ``mujoco`` extra) is installed and it
+    represents the case, and Pękalski's model where the case is within his."""
+    import importlib.util
+
+    mujoco = importlib.util.find_spec("mujoco") is not None and models.MUJOCO.represents(case)
+    return (["fd", "exudyn"] + (["mujoco"] if mujoco else [])
+            + (["pekalski"] if models.PEKALSKI.represents(case) else []))
 
 
 def solve_models(case, solvers: dict, options=None, progress=print) -> dict:
@@ -200,6 +209,7 @@ def write_report(results: dict, out: str | Path, command: str = "",
     verdict = skipped("no convergence study was asked for") if verdict is None else verdict
     if not isinstance(verdict, Status):
         report["verdict"] = verdict
+        report["verdicts"] = other_pairs(convergence, verdict)
     report["bows"] = (bow_claims.summary(bows) if not isinstance(bows, Status) else
                       {bows.state: bows.reason})
 
@@ -221,7 +231,8 @@ def write_report(results: dict, out: str | Path, command: str = "",
         write_rows(directory / "metrics.csv", rows, METRIC_HEADER)
         (directory / "report.json").write_text(json.dumps(jsonable(report), indent=2) + "\n")
         studies = study_sections(directory, convergence, contact, bows, report)
-        studies["verdict"] = verdict_report.section(verdict, not isinstance(difference, Status))
+        studies["verdict"] = verdict_report.section(verdict, not isinstance(difference, Status),
+                                                    report.get("verdicts"))
         studies["difference"] = difference_report.section(difference)
         studies["code_verification"] = code_report.section(
             report.get("code_verification", verification))
@@ -233,6 +244,18 @@ def write_report(results: dict, out: str | Path, command: str = "",
                                                       f"Verification report: {report['case']}"))
 
     return write_directory(out, fill, REPORT_MARKER)
+
+
+def other_pairs(convergence, verdict: dict) -> dict:
+    """{pair name: three-class verdict} of every pair of the convergence study (directory
+    ``convergence``): FD-Exudyn's the given ``verdict`` (with its decomposition), the others
+    (FD-MuJoCo, Exudyn-MuJoCo) without one (:func:`comparisons.studies.verdict.pair_verdicts`)."""
+    from comparisons.studies.verdict import pair_verdicts
+
+    if isinstance(convergence, Status):
+        return {"fd-exudyn": verdict}
+    pairs = json.loads((Path(convergence) / "convergence.json").read_text()).get("cross_codes")
+    return pair_verdicts(pairs or {}) | {"fd-exudyn": verdict}
 
 
 def study_sections(directory: Path, convergence, contact, bows, report: dict) -> dict:
@@ -370,6 +393,7 @@ def summary_section(report: dict, case, verification=None) -> Section:
             found = [q for q, v in verdicts.items() if v["verdict"] == verdict]
             if found:
                 rows.append((f"— {verdict}", ", ".join(found)))
+        rows += pair_rows(report.get("verdicts") or {})
     else:
         rows.append(("cross-code verdict (FD against Exudyn)",
                      "not run (it needs the convergence study of fd and exudyn)"))
@@ -382,6 +406,35 @@ def summary_section(report: dict, case, verification=None) -> Section:
         body.append(("table", ("the seed's claim (yes: it holds)", *claims[0]), claims[1]))
     return Section(f"Verification report: {case.name}", body, level=1,
                    data_files=["report.json"])
+
+
+def pair_rows(verdicts: dict) -> list[tuple]:
+    """The first screen's rows of the pairs beside FD-Exudyn (one line each: its counts and the
+    quantities that disagree) and of the quantities on which the two engines agree with each
+    other and differ from FD, with the model difference that explains it."""
+    from comparisons.report.verdict import summary_line
+    from comparisons.studies.verdict import (
+        DISAGREE,
+        ENGINES_EXPLANATION,
+        engines_against_reference,
+    )
+
+    rows = []
+    for pair, found in verdicts.items():
+        if pair == "fd-exudyn":
+            continue
+        a, b = (model_label(m) for m in pair.split("-"))
+        off = [q for q, v in found.items() if v["verdict"] == DISAGREE]
+        rows.append((f"cross-code verdict ({a} against {b})", summary_line(found)
+                     + (f"; {DISAGREE}: {', '.join(off)}" if off else "")))
+    explained = engines_against_reference(verdicts)
+    if explained:
+        larger = "; ".join(f"{q}: {part}" for q, part in explained.items() if part)
+        rows.append(("the engines agree, FD differs", f"{', '.join(explained)}: "
+                     f"{ENGINES_EXPLANATION}"
+                     + (f" (the larger part of the FD–Exudyn difference: {larger})"
+                        if larger else "")))
+    return rows
 
 
 def claims_summary(report: dict):

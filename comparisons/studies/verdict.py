@@ -16,6 +16,11 @@ leave, d_fine - d_nl - d_ax):
   sequence without three successful levels).
 
 For the nock path the differences are RMS values of the series.
+
+With three models (FD, Exudyn, MuJoCo) every pair gets its verdict (:func:`pair_verdicts`; the
+decomposition, made for FD and Exudyn, joins that pair only), and :func:`engines_against_reference`
+names the quantities on which the two engines agree with each other and differ from FD, with the
+model difference that explains it.
 """
 
 from __future__ import annotations
@@ -88,3 +93,44 @@ def counts(verdicts: dict) -> dict:
     """{class: number of quantities} in the order of :data:`CLASSES` (classes with none left out)."""
     found = [v["verdict"] for v in verdicts.values()]
     return {c: found.count(c) for c in CLASSES if c in found}
+
+
+#: The FD-Exudyn parts (:data:`PARTS`) as the model differences they measure.
+PART_NAMES = {"nonlinear": "geometric nonlinearity", "axial": "axial elasticity"}
+
+
+def pair_verdicts(cross_codes: dict, difference_rows: list[dict] | None = None) -> dict:
+    """{pair name: :func:`three_class`} of every pair of a convergence study's ``cross_codes``;
+    the model-difference decomposition ``difference_rows`` (made for FD and Exudyn) joins only
+    the ``fd-exudyn`` pair, the others get agree, disagree or undetermined."""
+    return {pair: three_class(cross, difference_rows if pair == "fd-exudyn" else None)
+            for pair, cross in cross_codes.items()}
+
+
+#: Why two geometrically exact engines can agree with each other and differ from FD.
+ENGINES_EXPLANATION = ("both engines are geometrically nonlinear (large rotations, the nock on "
+                       "its own forward motion); FD is the linear beam on the rigid s(t)")
+
+
+def engines_against_reference(verdicts: dict, reference: str = "fd",
+                              engines: tuple = ("exudyn", "mujoco")) -> dict:
+    """The quantities on which the two engines agree with each other and each differs from
+    the reference: {quantity: the larger part of the reference-first-engine decomposition}.
+
+    Differs: the pair's verdict is neither ``agree`` nor ``undetermined``. The model difference
+    that explains it is :data:`ENGINES_EXPLANATION`; where the FD-Exudyn decomposition measured
+    its parts, the value names the larger of them (:data:`PART_NAMES`), else it is None. Empty
+    when a pair is missing."""
+    a, b = engines
+    pairs = [f"{reference}-{a}", f"{reference}-{b}", f"{a}-{b}"]
+    if not all(p in verdicts for p in pairs):
+        return {}
+    out = {}
+    for name, between in verdicts[pairs[2]].items():
+        against = [verdicts[p].get(name, {}).get("verdict") for p in pairs[:2]]
+        if between["verdict"] != AGREE or any(v in (AGREE, UNDETERMINED, None) for v in against):
+            continue
+        parts = {k: v for k, v in verdicts[pairs[0]][name].get("parts", {}).items()
+                 if math.isfinite(v)}
+        out[name] = PART_NAMES[max(parts, key=lambda k: abs(parts[k]))] if parts else None
+    return out
