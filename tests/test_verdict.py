@@ -55,3 +55,29 @@ def test_rendering_counts_the_classes_and_lists_every_quantity():
     assert section(v, explained=True).status.ok
     not_run = section(skipped("--convergence off"), explained=False)
     assert not not_run.status.ok and "Not run: --convergence off." in str(not_run.blocks())
+
+
+def test_the_engines_agree_and_fd_differs_with_the_larger_part_named():
+    """Three made-up pairs: t_l and t_g differ from FD in both engines, which agree with each
+    other; t_f agrees everywhere; peak_R disagrees between the engines: only t_l and t_g are
+    named, with the larger part of the FD-Exudyn decomposition (axial for t_g, nonlinear for
+    t_l)."""
+    from comparisons.report.verdict import pair_blocks
+    from comparisons.studies.verdict import engines_against_reference, pair_verdicts
+
+    fd_x = {"t_f": cross(1.0, 2.0), "t_l": cross(3.0, 1.0), "t_g": cross(3.0, 1.0),
+            "peak_R": cross(3.0, 1.0)}
+    fd_m = dict(fd_x)
+    x_m = {"t_f": cross(1.0, 2.0), "t_l": cross(0.5, 1.0), "t_g": cross(0.5, 1.0),
+           "peak_R": cross(3.0, 1.0)}
+    rows_ = [row("t_l", 2.0, nonlinear=2.0, axial=0.5), row("t_g", 2.0, nonlinear=0.1, axial=-1.0)]
+    pairs = pair_verdicts({"fd-exudyn": fd_x, "fd-mujoco": fd_m, "exudyn-mujoco": x_m}, rows_)
+    assert pairs["fd-exudyn"] == three_class(fd_x, rows_)        # the decomposition joins FD-Exudyn
+    assert pairs["fd-mujoco"]["t_l"]["parts"] == {}               # and no other pair
+    found = engines_against_reference(pairs)
+    assert found == {"t_l": "geometric nonlinearity", "t_g": "axial elasticity"}
+    assert engines_against_reference({"fd-exudyn": pairs["fd-exudyn"]}) == {}
+    text_ = " ".join(str(b[-1]) for b in pair_blocks(pairs) if b[0] == "p")
+    assert "differ from FD** on t_l, t_g" in text_ and "geometrically nonlinear" in text_
+    heads = [b[2] for b in pair_blocks(pairs) if b[0] == "h"]
+    assert heads == ["FD against MuJoCo", "Exudyn against MuJoCo"]

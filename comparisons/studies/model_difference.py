@@ -97,7 +97,7 @@ from bowarrow.case_file import load_case, split_override
 from bowarrow.errors import CaseError, OptionError, SolverError
 from bowarrow.result import jsonable
 
-from comparisons.studies.convergence import PLANS, QUANTITIES, plan, quantities
+from comparisons.studies.convergence import QUANTITIES, plan, quantities
 from comparisons.studies.runner import Task, print_progress, run_tasks
 
 #: The scalar quantities: name -> True if lateral (scales with y_r).
@@ -110,8 +110,10 @@ STIFFENING = (4.0, 16.0, 64.0)
 #: Observed 1/EA orders taken as such (outside: the first-order law, q = 1).
 EA_ORDERS = (0.5, 2.0)
 DAMPING = (10.0, 40.0)
+#: The models the study compares: the linear reference and the nonlinear model.
+MODELS = ("fd", "exudyn")
 #: The fine levels: the finest of the convergence study's quick ``both`` sequences (ratio 2).
-FINE = {model: plan(model)["both"][-1][1].options() for model in PLANS}
+FINE = {model: plan(model)["both"][-1][1].options() for model in MODELS}
 #: The case keys, besides the excitation, that the lateral problem is affine in: scaled with it
 #: so that the FD problem stays positively homogeneous (the button's preload and protrusion).
 SCALED_WITH_EXCITATION = ("grip.button_preload", "grip.button_protrusion")
