@@ -214,3 +214,33 @@ def test_one_csv_writer_and_one_number_formatter(tmp_path):
     assert text("c.csv") == "model,value\r\n"             # no rows: the header
     assert number(None) == number(float("nan")) == "—" and number(2.5e-3, ".3g", scale=1e3) == "2.5"
     assert number(float("inf"), missing="", finite=True) == "" and number(True) == "yes"
+
+
+def test_three_models_put_each_pairs_verdict_on_the_first_screen(tmp_path):
+    """A study of all three models (made-up solvers, MuJoCo's t_l shifted): the first screen has
+    FD against Exudyn, FD against MuJoCo and Exudyn against MuJoCo; the verdict section a table
+    per pair; report.json every pair's verdict."""
+    from comparisons.report.convergence import write_study
+    from comparisons.studies.convergence import run_study
+    from comparisons.studies.verdict import three_class
+
+    a = synthetic_result(model="ref")
+    late = synthetic_result(model="ref", events=dict(a.events, t_l=a.events["t_l"] + 1e-3))
+    study = tmp_path / "study"
+    with ThreadPoolExecutor(1) as pool:
+        conv = run_study(a.case, "all", executor=pool, progress=lambda text: None, levels=3,
+                         solvers={"fd": lambda case, **kw: a, "exudyn": lambda case, **kw: a,
+                                  "mujoco": lambda case, **kw: late})
+        write_study(conv, study)
+    out = write_report({"ref": a}, tmp_path / "r", convergence=study,
+                       verdict=three_class(conv.cross_code))
+    index = (out / "index.md").read_text()
+    first = index[:index.index("\n## ")]
+    assert "cross-code verdict (FD against Exudyn)" in first
+    assert "cross-code verdict (FD against MuJoCo)" in first
+    assert "cross-code verdict (Exudyn against MuJoCo)" in first
+    assert "disagree: t_l" in first
+    assert "### FD against MuJoCo" in index and "### Exudyn against MuJoCo" in index
+    saved = json.loads((out / "report.json").read_text())
+    assert saved["verdicts"]["fd-mujoco"]["t_l"]["verdict"] == "disagree"
+    assert saved["verdicts"]["fd-exudyn"]["t_l"]["verdict"] == "agree"
