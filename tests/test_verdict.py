@@ -71,9 +71,10 @@ def test_the_engines_agree_and_fd_differs_with_the_larger_part_named():
     x_m = {"t_f": cross(1.0, 2.0), "t_l": cross(0.5, 1.0), "t_g": cross(0.5, 1.0),
            "peak_R": cross(3.0, 1.0)}
     rows_ = [row("t_l", 2.0, nonlinear=2.0, axial=0.5), row("t_g", 2.0, nonlinear=0.1, axial=-1.0)]
-    pairs = pair_verdicts({"fd-exudyn": fd_x, "fd-mujoco": fd_m, "exudyn-mujoco": x_m}, rows_)
+    pairs = pair_verdicts({"fd-exudyn": fd_x, "fd-mujoco": fd_m, "exudyn-mujoco": x_m},
+                          three_class(fd_x, rows_))
     assert pairs["fd-exudyn"] == three_class(fd_x, rows_)        # the decomposition joins FD-Exudyn
-    assert pairs["fd-mujoco"]["t_l"]["parts"] == {}               # and no other pair
+    assert pairs["fd-mujoco"]["t_l"]["parts"] == {}               # no S values: no parts
     found = engines_against_reference(pairs)
     assert found == {"t_l": "geometric nonlinearity", "t_g": "axial elasticity"}
     assert engines_against_reference({"fd-exudyn": pairs["fd-exudyn"]}) == {}
@@ -81,3 +82,25 @@ def test_the_engines_agree_and_fd_differs_with_the_larger_part_named():
     assert "differ from FD** on t_l, t_g" in text_ and "geometrically nonlinear" in text_
     heads = [b[2] for b in pair_blocks(pairs) if b[0] == "h"]
     assert heads == ["FD against MuJoCo", "Exudyn against MuJoCo"]
+
+
+def test_a_mujoco_pair_is_explained_by_the_part_it_is_expected_to_carry():
+    """MuJoCo - FD carries Exudyn's nonlinear part, MuJoCo - Exudyn minus its axial part: with
+    made-up finest values whose differences are those parts plus a remainder, the class turns
+    on the remainder against the combined U, and the sign matters."""
+    from comparisons.studies.verdict import pair_class
+
+    def signed(a, b, s_a, s_b, combined):
+        return {f"S_{a}": s_a, f"S_{b}": s_b, **cross(abs(s_b - s_a), combined)}
+
+    reference = three_class({"t_l": cross(3.0, 1.0), "t_g": cross(3.0, 1.0)},
+                            [row("t_l", 2.0, nonlinear=2.0, axial=0.5),
+                             row("t_g", 2.0, nonlinear=2.0, axial=0.5)])
+    fd_m = {"t_l": signed("fd", "mujoco", 10.0, 12.3, 0.5),      # 2.3 - 2.0: 0.6 U
+            "t_g": signed("fd", "mujoco", 10.0, 7.7, 0.5)}       # -2.3 - 2.0: the wrong sign
+    v = pair_class(fd_m, "fd-mujoco", reference, {"nonlinear": 1.0})
+    assert v["t_l"]["verdict"] == EXPLAINED and v["t_l"]["remainder_over_U"] == pytest.approx(0.6)
+    assert v["t_g"]["verdict"] == DISAGREE
+    x_m = {"t_l": signed("exudyn", "mujoco", 10.0, 9.45, 0.1)}   # -0.55 + 0.5: 0.5 U
+    v = pair_class(x_m, "exudyn-mujoco", reference, {"axial": -1.0})
+    assert v["t_l"]["verdict"] == EXPLAINED and v["t_l"]["parts"] == {"axial": -0.5}

@@ -47,18 +47,29 @@ def text(verdicts: dict) -> str:
 
 
 PAIR_HEADER = ("quantity", "unit", "|difference| [unit]", "combined U [unit]", "ratio [1]",
-               "verdict")
+               "verdict", "expected part [unit]", "rest / U [1]")
 
 
 def pair_rows(verdicts: dict) -> list[tuple]:
-    """One row per quantity of a pair without the decomposition (times in ms)."""
+    """One row per quantity of a pair beside FD-Exudyn (times in ms): the expected part is the
+    sum of the FD-Exudyn parts the pair carries (:data:`comparisons.studies.verdict.PAIR_PARTS`)."""
     out = []
     for name, v in verdicts.items():
         unit, f = shown_unit(name)
+        expected = sum(v["parts"].values()) if v["parts"] else None
         out.append((name, unit, number(v["difference"], ".3g", scale=f),
                     number(v["combined_U"], ".3g", scale=f), number(v["ratio"], ".3g"),
-                    v["verdict"]))
+                    v["verdict"], number(expected, ".3g", scale=f),
+                    number(v["remainder_over_U"], ".3g")))
     return out
+
+
+#: What each pair with MuJoCo is expected to carry, as the report says it.
+PAIR_TEXT = {"fd-mujoco": "MuJoCo − FD is expected to be the geometric nonlinearity (the "
+                          "FD–Exudyn study's nonlinear part: both engines are geometrically "
+                          "exact)",
+             "exudyn-mujoco": "MuJoCo − Exudyn is expected to be minus Exudyn's axial "
+                              "elasticity (MuJoCo's chain is axially rigid)"}
 
 
 def pair_blocks(pairs: dict) -> list[tuple]:
@@ -74,9 +85,13 @@ def pair_blocks(pairs: dict) -> list[tuple]:
         if pair == "fd-exudyn":
             continue
         a, b = (model_label(m) for m in pair.split("-"))
+        why = (f"{PAIR_TEXT[pair]}; rest / U is what is left of the signed difference at the "
+               "finest levels once that part is removed, over the combined uncertainty. This "
+               "assumes the part is MuJoCo's too: it is measured on Exudyn only."
+               if pair in PAIR_TEXT else "No decomposition of this pair's differences.")
         blocks += [("h", 3, f"{a} against {b}"),
                    ("p", (f"**{summary_line(verdicts)}** (|S_{a} − S_{b}| against "
-                          f"√(U_{a}² + U_{b}²); no decomposition of this pair's differences).")),
+                          f"√(U_{a}² + U_{b}²)). {why}")),
                    ("table", PAIR_HEADER, pair_rows(verdicts))]
     explained = engines_against_reference(pairs)
     if explained:

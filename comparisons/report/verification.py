@@ -249,13 +249,13 @@ def write_report(results: dict, out: str | Path, command: str = "",
 def other_pairs(convergence, verdict: dict) -> dict:
     """{pair name: three-class verdict} of every pair of the convergence study (directory
     ``convergence``): FD-Exudyn's the given ``verdict`` (with its decomposition), the others
-    (FD-MuJoCo, Exudyn-MuJoCo) without one (:func:`comparisons.studies.verdict.pair_verdicts`)."""
+    (FD-MuJoCo, Exudyn-MuJoCo) from its parts (:func:`comparisons.studies.verdict.pair_verdicts`)."""
     from comparisons.studies.verdict import pair_verdicts
 
     if isinstance(convergence, Status):
         return {"fd-exudyn": verdict}
     pairs = json.loads((Path(convergence) / "convergence.json").read_text()).get("cross_codes")
-    return pair_verdicts(pairs or {}) | {"fd-exudyn": verdict}
+    return pair_verdicts(pairs or {}, verdict)
 
 
 def study_sections(directory: Path, convergence, contact, bows, report: dict) -> dict:

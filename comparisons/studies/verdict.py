@@ -99,12 +99,54 @@ def counts(verdicts: dict) -> dict:
 PART_NAMES = {"nonlinear": "geometric nonlinearity", "axial": "axial elasticity"}
 
 
-def pair_verdicts(cross_codes: dict, difference_rows: list[dict] | None = None) -> dict:
-    """{pair name: :func:`three_class`} of every pair of a convergence study's ``cross_codes``;
-    the model-difference decomposition ``difference_rows`` (made for FD and Exudyn) joins only
-    the ``fd-exudyn`` pair, the others get agree, disagree or undetermined."""
-    return {pair: three_class(cross, difference_rows if pair == "fd-exudyn" else None)
-            for pair, cross in cross_codes.items()}
+#: The FD-Exudyn parts a pair with MuJoCo is expected to carry in its signed difference
+#: S_b - S_a, {pair: {part: coefficient}}: MuJoCo's chain is geometrically exact like Exudyn's
+#: cable (MuJoCo - FD = d_nl) and axially rigid, its segments rigid and its joints carrying the
+#: axial force exactly (MuJoCo - Exudyn = -d_ax). An assumption about MuJoCo, measured on
+#: Exudyn only: the model-difference study runs Exudyn's variants.
+PAIR_PARTS = {"fd-mujoco": {"nonlinear": 1.0}, "exudyn-mujoco": {"axial": -1.0}}
+
+
+def pair_verdicts(cross_codes: dict, reference: dict | None = None) -> dict:
+    """{pair name: verdicts} of every pair of a convergence study's ``cross_codes``:
+    FD-Exudyn's the given ``reference`` (:func:`three_class` with the decomposition; computed
+    without one if None); a pair of :data:`PAIR_PARTS` from the reference's parts it is expected
+    to carry (:func:`pair_class`); any other pair agree, disagree or undetermined."""
+    out = {pair: three_class(cross) for pair, cross in cross_codes.items()}
+    if reference is not None:
+        out["fd-exudyn"] = reference
+        for pair, coefficients in PAIR_PARTS.items():
+            if pair in cross_codes:
+                out[pair] = pair_class(cross_codes[pair], pair, reference, coefficients)
+    return out
+
+
+def _number(value) -> float:
+    """A value of a cross-code entry as a float (NaN for None: a NaN through JSON)."""
+    return math.nan if value is None else float(value)
+
+
+def pair_class(cross: dict, pair: str, reference: dict, coefficients: dict) -> dict:
+    """:func:`three_class` of the pair ``pair`` = 'a-b' whose signed difference S_b - S_a is
+    expected to be sum(coefficient x part) of the FD-Exudyn verdicts ``reference``' parts: a
+    disagreement is ``agree once the known model differences are removed`` when
+    |S_b - S_a - expected| <= sqrt(U_a^2 + U_b^2) (``remainder_over_U``; ``parts`` the expected
+    ones). A quantity without signed values (the nock path's RMS) or parts keeps the plain
+    verdict."""
+    a, b = pair.split("-")
+    out = three_class(cross)
+    for name, v in out.items():
+        parts = reference.get(name, {}).get("parts", {})
+        signed = _number(cross[name].get(f"S_{b}")) - _number(cross[name].get(f"S_{a}"))
+        if not parts or not math.isfinite(signed):
+            continue
+        expected = {k: c * parts.get(k, math.nan) for k, c in coefficients.items()}
+        rest = abs(signed - sum(expected.values())) / v["combined_U"] \
+            if v["combined_U"] > 0 else math.inf
+        v["parts"], v["remainder_over_U"] = expected, rest
+        if v["verdict"] == DISAGREE and rest <= 1.0:
+            v["verdict"] = EXPLAINED
+    return out
 
 
 #: Why two geometrically exact engines can agree with each other and differ from FD.
