@@ -72,6 +72,11 @@ PAIR_TEXT = {"fd-mujoco": "MuJoCo − FD is expected to be the geometric nonline
                               "elasticity (MuJoCo's chain is axially rigid)"}
 
 
+#: The part each pair with MuJoCo has removed, in a few words (the first screen).
+PAIR_REMOVED = {"fd-mujoco": "the geometric nonlinearity",
+                "exudyn-mujoco": "Exudyn's axial elasticity"}
+
+
 def pair_blocks(pairs: dict) -> list[tuple]:
     """The blocks of the pairs beside FD-Exudyn (a heading, the counts and the table each) and
     the quantities on which the two engines agree with each other and differ from FD."""

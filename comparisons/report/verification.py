@@ -1,11 +1,12 @@
 """The verification report: one case solved by several models, compared, written as files.
 
 ``paradox report [CASE] --out DIR`` (default ``kooi1998-linear`` into ``report/``) solves the case
-with the FD reference and the Exudyn model (and Pękalski's model where the case is his), and
-writes
+with the FD reference and the Exudyn model (and the MuJoCo model where its package is installed,
+and Pękalski's model where the case is his), and writes
 
 - ``index.md`` and a self-contained ``index.html`` (figures embedded): a first screen that says
-  what was found (the case in one line, the models, the cross-code verdict per quantity, the
+  what was found (the case in one line, the models, the cross-code verdict per quantity and,
+  with MuJoCo, per pair of models, the
   seed's claims per model and bow, the code-verification status, the run date, the revision and
   the command), the code-verification checks, the case with units and provenance, the seed's figures with all models overlaid, the differences against the reference
   over time and as a table, the seed's claims per model, the energy balance, and how it was
@@ -14,8 +15,9 @@ writes
 - the figures as PNG, each with the CSV of the data it plots;
 - ``<model>/``: each model's result directory (see :mod:`bowarrow.result`);
 - ``convergence/``: with ``--convergence quick`` (the default) or ``full``, the convergence study
-  of both solvers (:mod:`comparisons.studies.convergence`), whose cross-code verdict joins the
-  report;
+  of FD and Exudyn, and MuJoCo where it solved (:mod:`comparisons.studies.convergence`), whose
+  cross-code verdicts join the report (``report.json``'s ``verdict``, FD against Exudyn, and
+  ``verdicts``, every pair);
 - ``contact/``: with ``--contact quick`` (the default) or ``full``, the contact-model comparison at
   the grip (:mod:`comparisons.studies.contact`), whose main table and figures join the report.
 - with ``--bows both`` (the default), the seed's claims with both bows
@@ -412,10 +414,11 @@ def pair_rows(verdicts: dict) -> list[tuple]:
     """The first screen's rows of the pairs beside FD-Exudyn (one line each: its counts and the
     quantities that disagree) and of the quantities on which the two engines agree with each
     other and differ from FD, with the model difference that explains it."""
-    from comparisons.report.verdict import summary_line
+    from comparisons.report.verdict import PAIR_REMOVED, summary_line
     from comparisons.studies.verdict import (
         DISAGREE,
         ENGINES_EXPLANATION,
+        EXPLAINED,
         engines_against_reference,
     )
 
@@ -425,7 +428,9 @@ def pair_rows(verdicts: dict) -> list[tuple]:
             continue
         a, b = (model_label(m) for m in pair.split("-"))
         off = [q for q, v in found.items() if v["verdict"] == DISAGREE]
+        removed = pair in PAIR_REMOVED and any(v["verdict"] == EXPLAINED for v in found.values())
         rows.append((f"cross-code verdict ({a} against {b})", summary_line(found)
+                     + (f" (removed: {PAIR_REMOVED[pair]})" if removed else "")
                      + (f"; {DISAGREE}: {', '.join(off)}" if off else "")))
     explained = engines_against_reference(verdicts)
     if explained:
