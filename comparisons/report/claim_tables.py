@@ -16,8 +16,14 @@ import numpy as np
 from bowarrow import models
 from bowarrow.case_file import load_case
 from bowarrow.errors import OptionError
-from comparisons.studies.metrics import (APPRECIABLE, appreciable_contacts, crossing_time,
-                                         path_difference, quantity, seed_claims)
+from comparisons.studies.metrics import (
+    APPRECIABLE,
+    appreciable_contacts,
+    crossing_time,
+    path_difference,
+    quantity,
+    seed_claims,
+)
 
 LINEAR = "kooi1998-linear"
 MODERN = "kooi1998-modern"
@@ -189,10 +195,14 @@ _SHORT = {"oscillatory": "osc", "divergent": "div", "oscillatory divergent": "os
 
 @functools.lru_cache(maxsize=None)
 def convergence(case_name: str, quick: bool):
-    """The convergence study of both models on a preset (quick or full levels), quiet."""
+    """The convergence study of FD and Exudyn on a preset (quick or full levels), quiet; the quick
+    one with MuJoCo too where its package is installed (its pairs' verdicts)."""
+    import importlib.util
+
     from comparisons.studies.convergence import run_study
 
-    return run_study(load_case(case_name), "both", quick=quick, progress=lambda _: None)
+    selection = "all" if quick and importlib.util.find_spec("mujoco") is not None else "both"
+    return run_study(load_case(case_name), selection, quick=quick, progress=lambda _: None)
 
 
 @functools.lru_cache(maxsize=None)
@@ -250,24 +260,43 @@ def _names(verdicts: dict, cls: str) -> str:
 
 
 def verdict() -> str:
-    """The three-class verdict on both standard cases, with the remainders behind the second
-    class, and for each quantity of the third its difference split by cause."""
-    from comparisons.studies.verdict import AGREE, DISAGREE, EXPLAINED, UNDETERMINED
+    """The three-class verdict on both standard cases (FD against Exudyn, and with MuJoCo its
+    pairs, :func:`comparisons.studies.verdict.pair_verdicts`), with the remainders behind the
+    second class, and for each FD-Exudyn quantity of the third its difference split by cause."""
+    from comparisons.report.tables import model_label
+    from comparisons.studies.verdict import (
+        AGREE,
+        DISAGREE,
+        EXPLAINED,
+        UNDETERMINED,
+        pair_verdicts,
+    )
 
     lines = [f"| case | {AGREE} | {EXPLAINED} | {DISAGREE} | {UNDETERMINED} |",
              "|---|---|---|---|---|"]
     notes = []
     for name in (LINEAR, MODERN):
         study, v = difference_study(name)
-        rests = [v[n]["remainder_over_U"] for n in v if v[n]["verdict"] == EXPLAINED]
-        explained = _names(v, EXPLAINED) + (f" (remainders {min(rests):.2g}–{max(rests):.2g} U)"
-                                            if rests else "")
-        lines.append(f"| `{name}` | {_names(v, AGREE)} | {explained} | {_names(v, DISAGREE)} | "
-                     f"{_names(v, UNDETERMINED)} |")
+        lines.append(_verdict_row(f"`{name}`", v))
+        pairs = pair_verdicts(convergence(name, True).cross_codes, v)
+        lines += [_verdict_row(f"`{name}`, " + "–".join(map(model_label, pair.split("-"))), pv)
+                  for pair, pv in pairs.items() if pair != "fd-exudyn"]
         rows = {row["quantity"]: row for row in study.table_rows()}
         notes += [_disagreement(name, q, v[q], rows[q]) for q in v
                   if v[q]["verdict"] == DISAGREE and q in rows]
     return "\n".join(lines + ([""] + notes if notes else []))
+
+
+def _verdict_row(label: str, v: dict) -> str:
+    """One row of the verdict table: the quantities of each class, the remainders behind the
+    second."""
+    from comparisons.studies.verdict import AGREE, DISAGREE, EXPLAINED, UNDETERMINED
+
+    rests = [v[n]["remainder_over_U"] for n in v if v[n]["verdict"] == EXPLAINED]
+    explained = _names(v, EXPLAINED) + (f" (remainders {min(rests):.2g}–{max(rests):.2g} U)"
+                                        if rests else "")
+    return (f"| {label} | {_names(v, AGREE)} | {explained} | {_names(v, DISAGREE)} | "
+            f"{_names(v, UNDETERMINED)} |")
 
 
 def _disagreement(case_name: str, name: str, verdict: dict, row: dict) -> str:
