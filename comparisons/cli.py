@@ -12,7 +12,7 @@
                                            case into report/)
     paradox converge CASE --out DIR [--model fd|exudyn|mujoco|both|all] [--full]
                                            model-convergence study (comparisons.studies.convergence)
-    paradox contact CASE --out DIR [--quick|--full] [--models fd,exudyn,pekalski]
+    paradox contact CASE --out DIR [--quick|--full] [--models fd,exudyn,mujoco,pekalski]
                                            contact-model comparisons (comparisons.studies.contact)
     paradox difference [CASE] --out DIR [--convergence DIR]
                                            why FD and Exudyn differ, one cause at a time
@@ -546,7 +546,11 @@ def cmd_contact(args) -> None:
     from comparisons.studies.convergence import check_workers
 
     case = load_case(args.case, args.set)
-    models = model_names(args.models, contact.MODELS)
+    import importlib.util
+
+    installed = [m for m in contact.MODELS if m != "mujoco"
+                 or importlib.util.find_spec("mujoco") is not None]
+    models = model_names(args.models or ",".join(installed), contact.MODELS)
     groups = ([g.strip() for g in args.groups.split(",") if g.strip()] if args.groups
               else list(contact.GROUPS))
     check_workers(args.workers)
@@ -755,11 +759,12 @@ def add_contact(sub) -> None:
     size.add_argument("--full", dest="full", action="store_true",
                       help="5 radii x 5 segment counts, 11 stiffnesses, 5 preloads x 4 protrusions")
     p.set_defaults(full=False)
-    p.add_argument("--models", default="fd,exudyn,pekalski",
-                   help="comma-separated models among fd, exudyn, pekalski (default all)")
+    p.add_argument("--models", default=None,
+                   help="comma-separated models among fd, exudyn, mujoco, pekalski (default "
+                        "all; mujoco where its package is installed)")
     p.add_argument("--groups", default=None,
                    help="comma-separated groups among fd-contact, pekalski, exudyn-button, "
-                        "stiffness, preload, bilateral-rigid (default all)")
+                        "mujoco-button, stiffness, preload, bilateral-rigid (default all)")
     _workers_argument(p)
     p.add_argument("--opt", action="append", default=[], metavar="MODEL.KEY=VALUE",
                    help="option for every run of one model, e.g. fd.n_intervals=64")
