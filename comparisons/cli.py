@@ -10,9 +10,9 @@
                    [--verification quick|full|off]
                                            the verification report (default: the standard
                                            case into report/)
-    paradox converge CASE --out DIR [--model fd|exudyn|both] [--full]
+    paradox converge CASE --out DIR [--model fd|exudyn|mujoco|both|all] [--full]
                                            model-convergence study (comparisons.studies.convergence)
-    paradox contact CASE --out DIR [--quick|--full] [--models fd,exudyn,pekalski]
+    paradox contact CASE --out DIR [--quick|--full] [--models fd,exudyn,mujoco,pekalski]
                                            contact-model comparisons (comparisons.studies.contact)
     paradox difference [CASE] --out DIR [--convergence DIR]
                                            why FD and Exudyn differ, one cause at a time
@@ -310,7 +310,7 @@ def report_studies(args, case, models, options, results, pool, scratch):
     from comparisons.report.verification import Failure, write_report
 
     contact = {}
-    default = {m: r for m, r in results.items() if m in ("fd", "exudyn")
+    default = {m: r for m, r in results.items() if m in ("fd", "exudyn", "mujoco")
                and not isinstance(r, Failure) and not options.get(m)}
 
     def contact_study() -> None:
@@ -386,7 +386,8 @@ def report_verification(args, results: dict, options: dict):
 
 def report_convergence(case, mode: str, results: dict, directory, executor=None,
                        known: dict | None = None):
-    """The convergence study of ``paradox report --convergence MODE`` (its levels solved
+    """The convergence study of ``paradox report --convergence MODE`` (FD and Exudyn, and MuJoCo
+    where the report solved it: the verdict for each pair; its levels solved
     through ``executor``, default a pool of its own; ``known`` the report's runs at default
     options, see :func:`comparisons.studies.convergence.run_levels`) written into
     ``directory``: (the
@@ -395,7 +396,7 @@ def report_convergence(case, mode: str, results: dict, directory, executor=None,
     from comparisons.report.convergence import write_study
     from comparisons.report.section import failed, skipped
     from comparisons.report.verification import Failure
-    from comparisons.studies.convergence import run_study
+    from comparisons.studies.convergence import SELECTIONS, run_study
 
     solved = {m for m, r in results.items() if not isinstance(r, Failure)}
     if mode == "off":
@@ -403,9 +404,10 @@ def report_convergence(case, mode: str, results: dict, directory, executor=None,
     if not {"fd", "exudyn"} <= solved:
         return skipped("it needs both fd and exudyn to have solved the case; "
                        + ", ".join(sorted({"fd", "exudyn"} - solved)) + " did not"), None
-    progress(f"convergence study ({mode}) of fd and exudyn ...")
+    selection = "all" if "mujoco" in solved else "both"      # MuJoCo's pairs where it solved
+    progress(f"convergence study ({mode}) of {', '.join(SELECTIONS[selection])} ...")
     try:
-        study = run_study(case, "both", quick=mode == "quick", progress=progress,
+        study = run_study(case, selection, quick=mode == "quick", progress=progress,
                           executor=executor, known=known)
     except (SolverError, OptionError, CaseError) as err:
         return failed(f"the study failed: {err}"), None
@@ -527,7 +529,9 @@ def cmd_converge(args) -> None:
     from comparisons.studies.convergence import run_study
 
     case = load_case(args.case, args.set)
-    for model in ("fd", "exudyn") if args.model == "both" else (args.model,):
+    from comparisons.studies.convergence import SELECTIONS
+
+    for model in SELECTIONS.get(args.model, (args.model,)):
         registry.get(model).check_case(case)         # a case the model cannot represent
     check_output_directory(args.out, STUDY_MARKER)
     study = run_study(case, args.model, quick=not args.full, workers=args.workers,
@@ -549,7 +553,11 @@ def cmd_contact(args) -> None:
     from comparisons.studies.convergence import check_workers
 
     case = load_case(args.case, args.set)
-    models = model_names(args.models, contact.MODELS)
+    import importlib.util
+
+    installed = [m for m in contact.MODELS if m != "mujoco"
+                 or importlib.util.find_spec("mujoco") is not None]
+    models = model_names(args.models or ",".join(installed), contact.MODELS)
     groups = ([g.strip() for g in args.groups.split(",") if g.strip()] if args.groups
               else list(contact.GROUPS))
     check_workers(args.workers)
@@ -752,7 +760,8 @@ def add_report(sub) -> None:
     _case_argument(p, DEFAULT_CASE)
     p.add_argument("--out", default="report", help="report directory (default report/)")
     p.add_argument("--convergence", choices=("quick", "full", "off"), default="quick",
-                   help="the convergence study of fd and exudyn joins the report (default quick)")
+                   help="the convergence study of fd and exudyn (and mujoco where it is one of "
+                        "the report's models) joins the report (default quick)")
     p.add_argument("--contact", choices=("quick", "full", "off"), default="quick",
                    help="the contact-model comparison (paradox contact) joins the report "
                         "(default quick)")
@@ -767,7 +776,8 @@ def add_report(sub) -> None:
                         "sequences)")
     p.add_argument("--models", default=None,
                    help="comma-separated models, the first is the reference (default: fd, "
-                        "exudyn, and pekalski for a case of his)")
+                        "exudyn, mujoco where its package is installed, and pekalski for a case "
+                        "of his)")
     p.add_argument("--opt", action="append", default=[], metavar="MODEL.KEY=VALUE",
                    help="option for one model, e.g. fd.n_intervals=80 (repeatable)")
     _force_argument(p)
@@ -778,7 +788,9 @@ def add_converge(sub) -> None:
     p = sub.add_parser("converge", help="model-convergence study: observed orders, Richardson "
                        "extrapolates, GCI and the cross-code verdict")
     _case_argument(p)
-    p.add_argument("--model", choices=("fd", "exudyn", "both"), default="both")
+    p.add_argument("--model", choices=("fd", "exudyn", "mujoco", "both", "all"), default="both",
+                   help="one model, fd and exudyn (both, the default) or fd, exudyn and mujoco "
+                        "(all: the cross-code verdict for each pair)")
     p.add_argument("--out", required=True, help="study directory to write")
     p.add_argument("--full", action="store_true",
                    help="the full study (6 levels per sequence: FD to 1024 intervals, Exudyn to "
@@ -802,11 +814,12 @@ def add_contact(sub) -> None:
     size.add_argument("--full", dest="full", action="store_true",
                       help="5 radii x 5 segment counts, 11 stiffnesses, 5 preloads x 4 protrusions")
     p.set_defaults(full=False)
-    p.add_argument("--models", default="fd,exudyn,pekalski",
-                   help="comma-separated models among fd, exudyn, pekalski (default all)")
+    p.add_argument("--models", default=None,
+                   help="comma-separated models among fd, exudyn, mujoco, pekalski (default "
+                        "all; mujoco where its package is installed)")
     p.add_argument("--groups", default=None,
                    help="comma-separated groups among fd-contact, pekalski, exudyn-button, "
-                        "stiffness, preload, bilateral-rigid (default all)")
+                        "mujoco-button, stiffness, preload, bilateral-rigid (default all)")
     _workers_argument(p)
     p.add_argument("--opt", action="append", default=[], metavar="MODEL.KEY=VALUE",
                    help="option for every run of one model, e.g. fd.n_intervals=64")

@@ -20,7 +20,7 @@ import numpy as np
 from bowarrow.result import jsonable, write_directory
 
 from comparisons.report.section import Section
-from comparisons.report.tables import digits, number, write_rows
+from comparisons.report.tables import digits, model_label, number, write_rows
 from comparisons.studies.convergence import (PATH_QUANTITY, QUANTITIES, SEQUENCES,
                                              ConvergenceStudy, finest_record)
 
@@ -81,16 +81,19 @@ def markdown(study: ConvergenceStudy) -> str:
                     f"| {digits(res.phi_ext, 7)} | {digits(res.e_a21, 2)} | {digits(res.gci21, 2)} "
                     f"| {digits(res.uncertainty, 2)} | {digits(res.asymptotic_ratio, 3)} "
                     f"| {digits(an['slopes'].get(name), 3)} | {an['notes'].get(name, '')} |")
-    if study.cross_code:
-        lines += ["", "## Cross-code verdict (finest levels)", "",
-                  "Agree when |S_FD - S_Exudyn| <= sqrt(U_FD^2 + U_Exudyn^2); U = max(U_both, "
+    for pair, verdicts in study.cross_codes.items():
+        a, b = pair.split("-")
+        la, lb = model_label(a), model_label(b)
+        lines += ["", f"## Cross-code verdict, {la} and {lb} (finest levels)", "",
+                  f"Agree when |S_{la} - S_{lb}| <= sqrt(U_{la}^2 + U_{lb}^2); U = max(U_both, "
                   "sqrt(U_grid^2 + U_step^2)). For the nock path, the difference is the RMS of "
-                  "y_FD - y_Exudyn.", "",
-                  "| quantity | S FD | U FD | S Exudyn | U Exudyn | difference | combined U | "
+                  f"y_{la} - y_{lb}.", "",
+                  f"| quantity | S {la} | U {la} | S {lb} | U {lb} | difference | combined U | "
                   "ratio | verdict |", "|---|---|---|---|---|---|---|---|---|"]
-        for name, v in study.cross_code.items():
-            lines.append(f"| {name} [{QUANTITIES[name][0]}] | {digits(v['S_fd'], 7)} | {digits(v['U_fd'], 2)} "
-                         f"| {digits(v['S_exudyn'], 7)} | {digits(v['U_exudyn'], 2)} "
+        for name, v in verdicts.items():
+            lines.append(f"| {name} [{QUANTITIES[name][0]}] | {digits(v[f'S_{a}'], 7)} "
+                         f"| {digits(v[f'U_{a}'], 2)} | {digits(v[f'S_{b}'], 7)} "
+                         f"| {digits(v[f'U_{b}'], 2)} "
                          f"| {digits(v['difference'], 3)} | {digits(v['combined_U'], 3)} "
                          f"| {digits(v['ratio'], 3)} | {v['verdict']} |")
     return "\n".join(lines) + "\n"
@@ -199,6 +202,27 @@ def quantity_figure(study: ConvergenceStudy, model: str, path: Path) -> None:
     plt.close(fig)
 
 
+def pair_table(pair: str, verdicts: dict, heading: bool) -> list[tuple]:
+    """The blocks of one pair's cross-code table (``pair`` 'a-b'; a heading naming it with
+    ``heading``): S and U of both models, their difference, combined U, ratio, verdict."""
+    from comparisons.report.verdict import shown_unit
+
+    a, b = pair.split("-")
+    la, lb = model_label(a), model_label(b)
+    rows = []
+    for name, v in verdicts.items():
+        unit, f = shown_unit(name)
+        rows.append((name, unit, number(v[f"S_{a}"], scale=f), number(v[f"U_{a}"], ".2g", scale=f),
+                     number(v[f"S_{b}"], scale=f), number(v[f"U_{b}"], ".2g", scale=f),
+                     number(v["difference"], ".3g", scale=f),
+                     number(v["combined_U"], ".3g", scale=f), number(v["ratio"], ".3g"),
+                     v["verdict"]))
+    table = ("table", ("quantity", "unit", f"S {la} [unit]", f"U {la} [unit]", f"S {lb} [unit]",
+                       f"U {lb} [unit]", "difference [unit]", "combined U [unit]", "ratio [1]",
+                       "verdict"), rows)
+    return [("h", 3, f"{la} against {lb}"), table] if heading else [table]
+
+
 def section(summary: dict) -> Section:
     """The verification report's section: the cross-code verdict and the error figure of a
     study directory's ``convergence.json`` (``summary``), copied into ``convergence/``."""
@@ -206,22 +230,12 @@ def section(summary: dict) -> Section:
                   f"{summary['ratio']:g}, {len(summary['levels'])} levels in "
                   f"{summary['wall_time']:.1f} s; observed orders, Richardson extrapolates and "
                   "GCI (Celik et al. 2008) per sequence in `convergence/convergence.md` and "
-                  "`.csv`. The two codes agree on a quantity when |S_FD − S_Exudyn| ≤ "
-                  "√(U_FD² + U_Exudyn²).")]
-    if summary.get("cross_code"):
-        from comparisons.report.verdict import shown_unit
-
-        rows = []
-        for name, v in summary["cross_code"].items():
-            unit, f = shown_unit(name)
-            rows.append((name, unit, number(v["S_fd"], scale=f), number(v["U_fd"], ".2g", scale=f),
-                         number(v["S_exudyn"], scale=f), number(v["U_exudyn"], ".2g", scale=f),
-                         number(v["difference"], ".3g", scale=f),
-                         number(v["combined_U"], ".3g", scale=f), number(v["ratio"], ".3g"),
-                         v["verdict"]))
-        body.append(("table", ("quantity", "unit", "S FD [unit]", "U FD [unit]",
-                               "S Exudyn [unit]", "U Exudyn [unit]", "difference [unit]",
-                               "combined U [unit]", "ratio [1]", "verdict"), rows))
+                  "`.csv`. Two codes agree on a quantity when |S_a − S_b| ≤ √(U_a² + U_b²) "
+                  "(models: " + ", ".join(model_label(m) for m in summary["models"]) + ").")]
+    pairs = summary.get("cross_codes") or (
+        {"fd-exudyn": summary["cross_code"]} if summary.get("cross_code") else {})
+    for pair, verdicts in pairs.items():
+        body += pair_table(pair, verdicts, len(pairs) > 1)
     body.append(("p", "The study runs every model at its default settings: the report's --opt "
                       "do not apply to it."))
     body.append(("figure", "convergence/errors.png", "Error against resolution (h over the "

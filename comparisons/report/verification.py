@@ -1,11 +1,12 @@
 """The verification report: one case solved by several models, compared, written as files.
 
 ``paradox report [CASE] --out DIR`` (default ``kooi1998-linear`` into ``report/``) solves the case
-with the FD reference and the Exudyn model (and Pękalski's model where the case is his), and
-writes
+with the FD reference and the Exudyn model (and the MuJoCo model where its package is installed,
+and Pękalski's model where the case is his), and writes
 
 - ``index.md`` and a self-contained ``index.html`` (figures embedded): a first screen that says
-  what was found (the case in one line, the models, the cross-code verdict per quantity, the
+  what was found (the case in one line, the models, the cross-code verdict per quantity and,
+  with MuJoCo, per pair of models, the
   seed's claims per model and bow, the code-verification status, the run date, the revision and
   the command), the code-verification checks, the case with units and provenance, the seed's figures with all models overlaid, the differences against the reference
   over time and as a table, the seed's claims per model, the energy balance, and how it was
@@ -14,8 +15,9 @@ writes
 - the figures as PNG, each with the CSV of the data it plots;
 - ``<model>/``: each model's result directory (see :mod:`bowarrow.result`);
 - ``convergence/``: with ``--convergence quick`` (the default) or ``full``, the convergence study
-  of both solvers (:mod:`comparisons.studies.convergence`), whose cross-code verdict joins the
-  report;
+  of FD and Exudyn, and MuJoCo where it solved (:mod:`comparisons.studies.convergence`), whose
+  cross-code verdicts join the report (``report.json``'s ``verdict``, FD against Exudyn, and
+  ``verdicts``, every pair);
 - ``contact/``: with ``--contact quick`` (the default) or ``full``, the contact-model comparison at
   the grip (:mod:`comparisons.studies.contact`), whose main table and figures join the report.
 - with ``--bows both`` (the default), the seed's claims with both bows
@@ -55,7 +57,6 @@ from bowarrow import models
 from bowarrow.case import PARAMETERS
 from bowarrow.errors import CaseError, SolverError
 from bowarrow.result import ENERGY_COLUMNS, jsonable, write_directory
-
 from comparisons.report import bows as bows_report
 from comparisons.report import code_verification as code_report
 from comparisons.report import contact as contact_report
@@ -66,10 +67,15 @@ from comparisons.report import verdict as verdict_report
 from comparisons.report.document import slug, to_html, to_markdown
 from comparisons.report.revision import git_revision
 from comparisons.report.section import Section, Status, skipped
-from comparisons.report.tables import number, one_line, write_rows
+from comparisons.report.tables import model_label, number, one_line, write_rows
 from comparisons.studies import bow_claims
-from comparisons.studies.metrics import (EVENT_NAMES, event_differences, path_difference,
-                                         quantity, seed_claims)
+from comparisons.studies.metrics import (
+    EVENT_NAMES,
+    event_differences,
+    path_difference,
+    quantity,
+    seed_claims,
+)
 
 REPORT_MARKER = "report.json"
 COMPARED_COLUMNS = ("s", "y_nock", "y_head", "R")
@@ -87,8 +93,13 @@ class Failure:
 
 
 def default_models(case) -> list[str]:
-    """FD and Exudyn, and Pękalski's model where the case is within his."""
-    return ["fd", "exudyn"] + (["pekalski"] if models.PEKALSKI.represents(case) else [])
+    """FD and Exudyn, MuJoCo where its package (the ``mujoco`` extra) is installed and it
+    represents the case, and Pękalski's model where the case is within his."""
+    import importlib.util
+
+    mujoco = importlib.util.find_spec("mujoco") is not None and models.MUJOCO.represents(case)
+    return (["fd", "exudyn"] + (["mujoco"] if mujoco else [])
+            + (["pekalski"] if models.PEKALSKI.represents(case) else []))
 
 
 def solve_models(case, solvers: dict, options=None, progress=print) -> dict:
@@ -200,6 +211,7 @@ def write_report(results: dict, out: str | Path, command: str = "",
     verdict = skipped("no convergence study was asked for") if verdict is None else verdict
     if not isinstance(verdict, Status):
         report["verdict"] = verdict
+        report["verdicts"] = other_pairs(convergence, verdict)
     report["bows"] = (bow_claims.summary(bows) if not isinstance(bows, Status) else
                       {bows.state: bows.reason})
 
@@ -221,7 +233,8 @@ def write_report(results: dict, out: str | Path, command: str = "",
         write_rows(directory / "metrics.csv", rows, METRIC_HEADER)
         (directory / "report.json").write_text(json.dumps(jsonable(report), indent=2) + "\n")
         studies = study_sections(directory, convergence, contact, bows, report)
-        studies["verdict"] = verdict_report.section(verdict, not isinstance(difference, Status))
+        studies["verdict"] = verdict_report.section(verdict, not isinstance(difference, Status),
+                                                    report.get("verdicts"))
         studies["difference"] = difference_report.section(difference)
         studies["code_verification"] = code_report.section(
             report.get("code_verification", verification))
@@ -233,6 +246,18 @@ def write_report(results: dict, out: str | Path, command: str = "",
                                                       f"Verification report: {report['case']}"))
 
     return write_directory(out, fill, REPORT_MARKER)
+
+
+def other_pairs(convergence, verdict: dict) -> dict:
+    """{pair name: three-class verdict} of every pair of the convergence study (directory
+    ``convergence``): FD-Exudyn's the given ``verdict`` (with its decomposition), the others
+    (FD-MuJoCo, Exudyn-MuJoCo) from its parts (:func:`comparisons.studies.verdict.pair_verdicts`)."""
+    from comparisons.studies.verdict import pair_verdicts
+
+    if isinstance(convergence, Status):
+        return {"fd-exudyn": verdict}
+    pairs = json.loads((Path(convergence) / "convergence.json").read_text()).get("cross_codes")
+    return pair_verdicts(pairs or {}, verdict)
 
 
 def study_sections(directory: Path, convergence, contact, bows, report: dict) -> dict:
@@ -370,6 +395,7 @@ def summary_section(report: dict, case, verification=None) -> Section:
             found = [q for q, v in verdicts.items() if v["verdict"] == verdict]
             if found:
                 rows.append((f"— {verdict}", ", ".join(found)))
+        rows += pair_rows(report.get("verdicts") or {})
     else:
         rows.append(("cross-code verdict (FD against Exudyn)",
                      "not run (it needs the convergence study of fd and exudyn)"))
@@ -382,6 +408,38 @@ def summary_section(report: dict, case, verification=None) -> Section:
         body.append(("table", ("the seed's claim (yes: it holds)", *claims[0]), claims[1]))
     return Section(f"Verification report: {case.name}", body, level=1,
                    data_files=["report.json"])
+
+
+def pair_rows(verdicts: dict) -> list[tuple]:
+    """The first screen's rows of the pairs beside FD-Exudyn (one line each: its counts and the
+    quantities that disagree) and of the quantities on which the two engines agree with each
+    other and differ from FD, with the model difference that explains it."""
+    from comparisons.report.verdict import PAIR_REMOVED, summary_line
+    from comparisons.studies.verdict import (
+        DISAGREE,
+        ENGINES_EXPLANATION,
+        EXPLAINED,
+        engines_against_reference,
+    )
+
+    rows = []
+    for pair, found in verdicts.items():
+        if pair == "fd-exudyn":
+            continue
+        a, b = (model_label(m) for m in pair.split("-"))
+        off = [q for q, v in found.items() if v["verdict"] == DISAGREE]
+        removed = pair in PAIR_REMOVED and any(v["verdict"] == EXPLAINED for v in found.values())
+        rows.append((f"cross-code verdict ({a} against {b})", summary_line(found)
+                     + (f" (removed: {PAIR_REMOVED[pair]})" if removed else "")
+                     + (f"; {DISAGREE}: {', '.join(off)}" if off else "")))
+    explained = engines_against_reference(verdicts)
+    if explained:
+        larger = "; ".join(f"{q}: {part}" for q, part in explained.items() if part)
+        rows.append(("the engines agree, FD differs", f"{', '.join(explained)}: "
+                     f"{ENGINES_EXPLANATION}"
+                     + (f" (the larger part of the FD–Exudyn difference: {larger})"
+                        if larger else "")))
+    return rows
 
 
 def claims_summary(report: dict):
