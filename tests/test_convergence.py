@@ -306,7 +306,10 @@ def test_three_models_give_the_verdict_for_each_pair(tmp_path):
                         progress=lambda text: None, figures=False, solvers=solvers,
                         coarse=coarse)
     assert list(three.cross_codes) == ["fd-exudyn", "fd-mujoco", "exudyn-mujoco"]
-    assert three.cross_code == three.cross_codes["fd-exudyn"] == two.cross_code
+    # compared as text: quantities a made-up code does not have (the archer's) are NaN, != itself
+    same_text = {json.dumps(c, sort_keys=True, default=str)
+                 for c in (three.cross_code, three.cross_codes["fd-exudyn"], two.cross_code)}
+    assert len(same_text) == 1
     assert list(two.cross_codes) == ["fd-exudyn"]
     assert three.cross_codes["fd-exudyn"]["t_f"]["verdict"] == "agree"
     for pair, a, b in (("fd-mujoco", "fd", "mujoco"), ("exudyn-mujoco", "exudyn", "mujoco")):
