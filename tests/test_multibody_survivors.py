@@ -8,7 +8,7 @@ import pytest
 
 import multibody.arrow
 from bowarrow.case_file import load_case
-from multibody.arrow.output import contact_intervals
+from bowarrow.intervals import contact_intervals
 
 
 def test_contact_interval_ends_are_the_depression_s_zeros_between_records():

@@ -26,6 +26,7 @@ import numpy as np
 from bowarrow import models
 from bowarrow.case import Case
 from bowarrow.errors import SolverError
+from bowarrow.intervals import contact_intervals
 from bowarrow.resources import check_memory
 from bowarrow.result import Result
 from bowarrow.validity import excitation_amplitude
@@ -110,7 +111,7 @@ def _with_contact_events(model, events: dict, times, force, depression) -> dict:
     """The events with the contact intervals (from the button force R [N] and the
     depression), the peak |R| of each and t_f, the end of the last."""
     if model.button is not None or model.contacts:
-        intervals = output.contact_intervals(times, force != 0, depression)
+        intervals = contact_intervals(times, force != 0, depression)
     else:
         intervals = []
     peaks = [float(np.abs(force[(times >= on) & (times <= off)]).max(initial=0.0))

@@ -91,40 +91,6 @@ def field(model, q) -> np.ndarray:
     return w[0] * a[..., 1] + w[1] * a[..., 3] + w[2] * b[..., 1] + w[3] * b[..., 3]
 
 
-def contact_intervals(times, touching, depression=None) -> list:
-    """[on, off] pairs of the contact; ends interpolated linearly in the depression if given.
-
-    Parameters
-    ----------
-    times : ndarray
-    touching : ndarray of bool
-        Contact at each record.
-    depression : ndarray, optional
-        The depression delta = sigma * Y + y_p at the contact point (> 0 in contact; its zero
-        is where the contact starts or ends); NaN off the arrow.
-    """
-    out, start = [], None
-    for k in range(len(times)):
-        if touching[k] and start is None:
-            start = times[k] if k == 0 else _crossing(times, depression, k - 1)
-        elif not touching[k] and start is not None:
-            out.append([float(start), float(_crossing(times, depression, k - 1))])
-            start = None
-    if start is not None:
-        out.append([float(start), float(times[-1])])
-    return out
-
-
-def _crossing(times, depression, k):
-    """Zero of the depression between records k and k+1 (linear), or t_k+1 without a usable
-    one."""
-    d = depression
-    if d is None or not (np.isfinite(d[k]) and np.isfinite(d[k + 1])) or d[k] == d[k + 1]:
-        return times[k + 1]
-    frac = np.clip(d[k] / (d[k] - d[k + 1]), 0.0, 1.0)
-    return times[k] + frac * (times[k + 1] - times[k])
-
-
 def centre_of_mass_speed(model, va) -> np.ndarray:
     """Forward speed of the arrow's centre of mass [m/s] per record (module docstring); ``va``:
     the nodal velocities [x, y, x', y'] per node, shape (n_times, 4 n_nodes)."""

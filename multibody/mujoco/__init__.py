@@ -33,6 +33,7 @@ import scipy.linalg
 from bowarrow import models
 from bowarrow.case import Case
 from bowarrow.errors import OptionError, SolverError
+from bowarrow.intervals import contact_intervals
 from bowarrow.result import Result
 from multibody.mujoco import output
 from multibody.mujoco.chain import FIRST_HINGE, SLIDE_Y, mjcf
@@ -115,7 +116,7 @@ def solve(case: Case, **options) -> Result:
     stepper.run()
     columns = output.series(stepper)
     depression = case.grip.depression(stepper.chain.at_grip(np.asarray(stepper.q))[3])
-    intervals = output.contact_intervals(columns["t"], columns["R"], depression)
+    intervals = contact_intervals(columns["t"], columns["R"] != 0, depression)
     peaks = [float(np.abs(columns["R"][(columns["t"] >= on) & (columns["t"] <= off)])
                    .max(initial=0.0)) for on, off in intervals]
     events = dict(stepper.events, contact_intervals=intervals, contact_peak_force=peaks,

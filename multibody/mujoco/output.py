@@ -76,31 +76,6 @@ def field(stepper) -> np.ndarray:
     return stepper.chain.deflection(np.asarray(stepper.q), material_grid(stepper.case))
 
 
-def contact_intervals(times, force, depression) -> list:
-    """[on, off] pairs of the records with a nonzero button force; each end at the zero of the
-    depression (:meth:`bowarrow.case.Grip.depression`) interpolated linearly between the two
-    records around it."""
-    touching = np.asarray(force) != 0
-    out, start = [], None
-    for k in range(len(times)):
-        if touching[k] and start is None:
-            start = times[k] if k == 0 else _crossing(times, depression, k - 1)
-        elif not touching[k] and start is not None:
-            out.append([float(start), float(_crossing(times, depression, k - 1))])
-            start = None
-    if start is not None:
-        out.append([float(start), float(times[-1])])
-    return out
-
-
-def _crossing(times, d, k) -> float:
-    """Zero of the depression d between records k and k + 1, or t_k+1 without a usable one."""
-    if not (np.isfinite(d[k]) and np.isfinite(d[k + 1])) or d[k] == d[k + 1]:
-        return float(times[k + 1])
-    frac = np.clip(d[k] / (d[k] - d[k + 1]), 0.0, 1.0)
-    return float(times[k] + frac * (times[k + 1] - times[k]))
-
-
 def energy(stepper, columns) -> dict:
     """The energy columns (module docstring)."""
     case, chain = stepper.case, stepper.chain

@@ -29,6 +29,7 @@ import numpy as np
 from bowarrow.bow_design import load_bow_design
 from bowarrow.case import Case
 from bowarrow.errors import OptionError
+from bowarrow.intervals import contact_intervals
 from bowarrow.result import Result
 from multibody.arrow import output
 from multibody.bow.statics import contact_stiffness, string_grading
@@ -165,7 +166,7 @@ def _outputs(model: ShotModel, runner: ShotRunner, events: dict, opts: dict):
     series, depression, points = output.series(arrow, times, q, q_t, events)
     series["E"] = np.array(runner.force)
     on = arrow.button is not None
-    intervals = output.contact_intervals(times, series["R"] != 0, depression) if on else []
+    intervals = contact_intervals(times, series["R"] != 0, depression) if on else []
     peaks = [float(np.abs(series["R"][(times >= a) & (times <= b)]).max(initial=0.0))
              for a, b in intervals]
     events = dict(events, contact_intervals=intervals, contact_peak_force=peaks,
