@@ -60,6 +60,10 @@ def to_si(key: str, value: object, unit: str) -> float:
     if isinstance(value, (int, float)):
         return float(value)
     if isinstance(value, str):
+        try:
+            return float(value)            # a bare number (the pattern would split "123" as 12 3)
+        except ValueError:
+            pass
         match = _QUANTITY.match(value)
         if match:
             number, spelled = match.groups()
@@ -67,9 +71,5 @@ def to_si(key: str, value: object, unit: str) -> float:
                 return float(number) * allowed[spelled]
             raise ValueError(f"{key} = {value!r}: unit {spelled!r} is not allowed here; "
                              f"use one of {', '.join(allowed)} (or a bare number in {unit})")
-        try:
-            return float(value)
-        except ValueError:
-            pass
     raise ValueError(f"{key} = {value!r}: expected a number in {unit} or a string like "
                      f"'1.5 {next(iter(allowed))}' (units: {', '.join(allowed)})")

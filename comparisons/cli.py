@@ -677,18 +677,10 @@ def _values(key: str, texts, unit: str) -> tuple:
     out = []
     for text in texts or ():
         try:
-            out.append(float(to_si(key, float(text) if _is_number(text) else text, unit)))
+            out.append(float(to_si(key, text, unit)))
         except ValueError as err:
             raise CaseError(f"{key}: {err}") from None
     return tuple(out)
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def cmd_tune(args) -> None:

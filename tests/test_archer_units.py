@@ -103,3 +103,12 @@ def test_the_studies_that_rewrite_a_case_take_the_archers_keys():
     assert other_bow_case(by_weight).bow.force.kind == "table"
     back = other_bow_case(load_case("kooi1998-modern"))
     assert back.bow.force.stiffness == load_case(STANDARD).bow.force.stiffness
+
+
+@pytest.mark.parametrize("text, expected", [("123", 123.0), ("1e3", 1000.0), ("-0.5", -0.5),
+                                            ("70 gr", 70 * 64.79891e-6)])
+def test_a_bare_number_in_a_string_is_taken_in_the_keys_unit(text, expected):
+    # "123" once fell to the "<number> <unit>" pattern as 12 with a unit "3" and was refused
+    from bowarrow.units import to_si
+
+    assert to_si("arrow.head_mass", text, "kg") == pytest.approx(expected, rel=1e-12)
