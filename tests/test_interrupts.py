@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+from processes import processes_naming
 
 PARADOX = Path(sys.executable).with_name("paradox")
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,18 +38,6 @@ def wait_for(proc, text, timeout=120.0):
         if text in line:
             return "".join(seen)
     pytest.fail(f"never saw {text!r}: {''.join(seen)}")
-
-
-def processes_naming(marker: str) -> list[int]:
-    found = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                if marker in (entry / "cmdline").read_bytes().decode(errors="replace"):
-                    found.append(int(entry.name))
-            except OSError:
-                pass
-    return found
 
 
 def test_ctrl_c_during_an_exudyn_solve_is_an_interrupt(tmp_path):

@@ -15,6 +15,7 @@ import pytest
 from bowarrow.errors import CaseError, OptionError
 from comparisons.cli import main
 from comparisons.studies import sweep
+from processes import processes_naming
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -166,18 +167,6 @@ def test_a_running_dask_scheduler_and_threads_give_the_same_sweep_csv(reference,
     assert main(["sweep", str(spec), "--out", str(tmp_path / "threads"), "--executor",
                  "threads"]) == 0
     assert table(tmp_path / "threads") == table(out)
-
-
-def processes_naming(marker: str) -> list[int]:
-    found = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                if marker in (entry / "cmdline").read_bytes().decode(errors="replace"):
-                    found.append(int(entry.name))
-            except OSError:
-                pass
-    return found
 
 
 def stop_after_three_runs(command, target: Path, how) -> subprocess.Popen:
