@@ -47,6 +47,24 @@ def silent_settings() -> exu.SimulationSettings:
     return ss
 
 
+def full_newton_settings(spectral_radius: float, newton_rtol: float, newton_atol: float,
+                         max_iterations: int | None = None) -> exu.SimulationSettings:
+    """:func:`silent_settings` for generalized-alpha with ``spectral_radius``, full Newton to the
+    relative and absolute [N] tolerances (``max_iterations`` if given, else Exudyn's) and no
+    adaptive step (the bow's release and the whole shot)."""
+    ss = silent_settings()
+    ti = ss.timeIntegration
+    ti.verboseMode = 0
+    ti.adaptiveStep = False
+    ti.generalizedAlpha.spectralRadius = spectral_radius
+    ti.newton.useModifiedNewton = False
+    ti.newton.relativeTolerance = newton_rtol
+    ti.newton.absoluteTolerance = newton_atol
+    if max_iterations is not None:
+        ti.newton.maxIterations = max_iterations
+    return ss
+
+
 @contextmanager
 def exudyn_console(log: list):
     """Exudyn's console output appended to ``log`` (one string per non-blank line) instead of

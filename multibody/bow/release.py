@@ -39,7 +39,7 @@ from bowarrow.errors import OptionError, SolverError
 from multibody.bow.statics import DEFAULTS as STATIC_DEFAULTS
 from multibody.bow.statics import (check_options, check_penetration, contact_stiffness, draw,
                                    full_draw_state, string_grading)
-from multibody.engine import TIME_EPS, SegmentSolver, silent_settings, step_count
+from multibody.engine import TIME_EPS, SegmentSolver, full_newton_settings, step_count
 
 #: Default resolution and solver options of :func:`release`.
 DEFAULTS = {"n_limb": STATIC_DEFAULTS["n_limb"], "n_string": STATIC_DEFAULTS["n_string"],
@@ -55,15 +55,7 @@ _TO_STATICS = ("n_limb", "n_string", "string_grading", "string_contact", "contac
 def release_settings(opts: dict) -> exu.SimulationSettings:
     """Exudyn settings of the release: generalized-alpha with the spectral radius of the
     options, full Newton to ``newton_rtol`` (absolute 1e-10), no adaptive step."""
-    ss = silent_settings()
-    ti = ss.timeIntegration
-    ti.verboseMode = 0
-    ti.adaptiveStep = False
-    ti.generalizedAlpha.spectralRadius = opts["spectral_radius"]
-    ti.newton.useModifiedNewton = False
-    ti.newton.relativeTolerance = opts["newton_rtol"]
-    ti.newton.absoluteTolerance = 1e-10
-    return ss
+    return full_newton_settings(opts["spectral_radius"], opts["newton_rtol"], 1e-10)
 
 
 class ReleaseRunner(SegmentSolver):

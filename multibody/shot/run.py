@@ -20,22 +20,14 @@ import exudyn as exu
 import numpy as np
 
 from bowarrow.errors import SolverError
-from multibody.engine import TIME_EPS, SegmentSolver, silent_settings, step_count
+from multibody.engine import TIME_EPS, SegmentSolver, full_newton_settings, step_count
 
 
 def settings(opts: dict) -> exu.SimulationSettings:
     """Generalized-alpha with the options' spectral radius, full Newton to ``newton_rtol`` and
-    ``newton_atol`` [N], no adaptive step."""
-    ss = silent_settings()
-    ti = ss.timeIntegration
-    ti.verboseMode = 0
-    ti.adaptiveStep = False
-    ti.generalizedAlpha.spectralRadius = opts["spectral_radius"]
-    ti.newton.useModifiedNewton = False
-    ti.newton.relativeTolerance = opts["newton_rtol"]
-    ti.newton.absoluteTolerance = opts["newton_atol"]
-    ti.newton.maxIterations = 25
-    return ss
+    ``newton_atol`` [N] (25 iterations), no adaptive step."""
+    return full_newton_settings(opts["spectral_radius"], opts["newton_rtol"], opts["newton_atol"],
+                                max_iterations=25)
 
 
 class ShotRunner(SegmentSolver):
