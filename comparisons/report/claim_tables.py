@@ -112,13 +112,13 @@ def _yes(holds) -> str:
 
 def _bow_cells(fd, mb) -> list[str]:
     c_fd, c_mb = seed_claims(fd), seed_claims(mb)
-    free = [(b[0] - a[1]) * 1e3 for a, b in zip(appreciable_contacts(fd)[:1],
-                                                 appreciable_contacts(fd)[1:2])]
+    shown = appreciable_contacts(fd)
+    free = [(b[0] - a[1]) * 1e3 for a, b in zip(shown[:1], shown[1:2])]
     return [
         f"{quantity(fd, 'exit_speed'):.2f} / {quantity(mb, 'exit_speed'):.2f} m/s",
         f"{quantity(fd, 'nock_speed'):.2f} / {quantity(mb, 'nock_speed'):.2f} m/s",
         ", ".join(ms(fd.events[k]) for k in ("t_r", "t_l", "t_g")) + " ms",
-        interval_list(appreciable_contacts(fd)) + " ms",
+        interval_list(shown) + " ms",
         f"{quantity(fd, 'peak_R'):.2f} / {quantity(mb, 'peak_R'):.2f} N",
         f"{_yes(c_fd['leaves_button_before_string']['holds'])} (t_f {ms(fd.events['t_f'])} "
         f"/ {ms(mb.events['t_f'])} ms)",
