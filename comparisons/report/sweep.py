@@ -316,7 +316,8 @@ def agreement_figure(sweep: Sweep, path: Path) -> str | None:
     names = list(dict.fromkeys(r["quantity"] for r in sweep.agreement))
     columns = 4
     lines = math.ceil(len(names) / columns)
-    fig, panels = plt.subplots(lines, columns, figsize=(12, 2.6 * lines), squeeze=False)
+    fig, panels = plt.subplots(lines, columns, figsize=(13, 3.0 * lines), squeeze=False,
+                               layout="constrained")
     for panel, name in zip(panels.flat, names):
         mine = [r for r in sweep.agreement if r["quantity"] == name]
         x = np.array([r[axes[0].key] for r in mine], dtype=float)
