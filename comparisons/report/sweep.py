@@ -177,6 +177,7 @@ def quantities_figure(sweep: Sweep, path: Path) -> str | None:
             panel.plot(x, sweep.quantity(model, name), ".", ms=4, label=model)
         panel.set_title(header(name, unit), fontsize=9)
         panel.tick_params(labelsize=7)
+        panel.ticklabel_format(axis="y", useOffset=False)      # no offset text over the title
         panel.set_xlabel(header(axis.key, axis.unit), fontsize=7)
     for panel in list(panels.flat)[len(units):]:
         panel.set_visible(False)
